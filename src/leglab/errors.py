@@ -15,6 +15,7 @@ __all__ = [
     "AssemblyError",
     "UnreachableError",
     "ConvergenceError",
+    "MissingExtraError",
     "quote",
     "shorten",
 ]
@@ -38,6 +39,10 @@ class UnreachableError(LeglabError):
 
 class ConvergenceError(LeglabError):
     """An iterative solver or integrator did not converge."""
+
+
+class MissingExtraError(LeglabError, ImportError):
+    """A feature needs an optional dependency group (an extra) that is not installed."""
 
 
 def quote(value: Any, limit: int = 60) -> str:

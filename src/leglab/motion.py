@@ -25,6 +25,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from ._types import BoolArray
 from .errors import ModelError
 from .linkage import check_full_rotation, kinematics
 from .linkage.dynamics import crank_torque, equivalent_inertia
@@ -351,7 +352,7 @@ def _contact(law: Any, terrain: Profile, X: Any, Y: Any, Vx: Any, Vy: Any, direc
     return fx, fy, fn, delta
 
 
-def _body_gait(model: Linkage, samples: int) -> tuple[float, float, Array, Any, float]:
+def _body_gait(model: Linkage, samples: int) -> tuple[float, float, BoolArray, Any, float]:
     """Mean dp_x/dtheta in stance, the ground level, the stance mask over a revolution, gait
     metrics and the mean foot x in stance (body frame)."""
     th = np.linspace(0.0, 2 * np.pi, samples, endpoint=False)

@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from numpy.typing import ArrayLike, NDArray  # noqa: E402
 
+from ._extras import missing  # noqa: E402
 from .chain.kinematics import forward_kinematics, link_frames  # noqa: E402
 from .chain.model import SerialChain  # noqa: E402
 from .errors import ModelError  # noqa: E402
@@ -151,7 +152,10 @@ def write_animation(frames: Sequence[NDArray[np.uint8]], path: str | os.PathLike
         images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
         atomic_write(path, buf.getvalue())
         return
-    import imageio_ffmpeg
+    try:
+        import imageio_ffmpeg
+    except ImportError as exc:
+        raise missing("video", "MP4 animations", exc) from None
 
     h, w = frames[0].shape[:2]
     H, W = h + h % 2, w + w % 2

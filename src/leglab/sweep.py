@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ._extras import missing
 from .errors import LeglabError, ModelError
 from .io import atomic_write
 from .linkage import _kernel
@@ -47,8 +48,8 @@ def dask_client(address: str | None) -> tuple[Any, Any]:
     try:
         import dask
         from dask.distributed import Client, LocalCluster
-    except ImportError:
-        raise LeglabError("Dask needs the 'dask' extra: pip install 'leglab[dask]'") from None
+    except ImportError as missing_lib:
+        raise missing("dask", "Dask", missing_lib) from None
     if address in (None, "local"):
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
         return Client(cluster), cluster

@@ -25,9 +25,15 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-import symengine as se
-import sympy as sp
 from numpy.typing import ArrayLike, NDArray
+
+from .._extras import missing
+
+try:
+    import symengine as se
+    import sympy as sp
+except ImportError as exc:
+    raise missing("symbolic", "symbolic derivation", exc) from None
 
 from ..errors import ModelError
 from .model import Convention, SerialChain

@@ -41,13 +41,19 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import ezdxf
 import numpy as np
-import shapely
-from ezdxf.enums import TextEntityAlignment
 from numpy.typing import NDArray
-from shapely.geometry import MultiPoint, Point, Polygon
-from shapely.ops import polylabel
+
+from .._extras import missing
+
+try:
+    import ezdxf
+    import shapely
+    from ezdxf.enums import TextEntityAlignment
+    from shapely.geometry import MultiPoint, Point, Polygon
+    from shapely.ops import polylabel
+except ImportError as exc:
+    raise missing("export", "cut sheets and foot-path drawings", exc) from None
 
 from ..chain.model import SerialChain
 from ..errors import AssemblyError, ModelError

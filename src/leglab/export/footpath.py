@@ -21,9 +21,15 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
-import ezdxf
 import numpy as np
 from numpy.typing import NDArray
+
+from .._extras import missing
+
+try:
+    import ezdxf
+except ImportError as exc:
+    raise missing("export", "foot-path files", exc) from None
 
 from ..chain.model import SerialChain
 from ..errors import AssemblyError, ModelError

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._extras import missing
 from ..chain.model import MAX_LENGTH, SerialChain, to_general
 from ..errors import ModelError
 from ..safefile import atomic_write, check_file_target
@@ -95,7 +96,11 @@ def _full_precision(xml: str, m: Any) -> str:
     body, joint, site, named geom, loop-closing anchor or the actuator, from the compiled model
     ``m`` (shortest round-trip form), so the file's kinematics are leglab's to round-off."""
     import mujoco
-    from lxml import etree
+
+    try:
+        from lxml import etree
+    except ImportError as exc:
+        raise missing("export", "MJCF export", exc) from None
 
     root = etree.fromstring(xml.encode())
     obj = mujoco.mjtObj

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._extras import missing
 from ..chain.model import MAX_LENGTH, SerialChain, serial_chain, to_general
 from ..errors import ModelError
 from ..safefile import atomic_write, check_file_target
@@ -48,8 +49,11 @@ _NO_LIMIT_RAD = 1e6  # a revolute bound no motion reaches: written for a one-sid
 
 
 def _yourdfpy() -> Any:
-    import yourdfpy
-
+    try:
+        import lxml  # noqa: F401  (yourdfpy's XML library, which the reader uses too)
+        import yourdfpy
+    except ImportError as exc:
+        raise missing("urdf", "URDF files", exc) from None
     return yourdfpy
 
 

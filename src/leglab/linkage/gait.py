@@ -17,6 +17,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._types import BoolArray
 from ..errors import ModelError
 from . import _kernel
 from .assemble import check_params
@@ -77,7 +78,7 @@ def stance_description(stance: str, band: float | None) -> str:
     raise ModelError(f"stance: expected 'band' or 'arc', got {stance!r}")
 
 
-def stance_mask(x: Array, y: Array, stance: str, band: float | None) -> tuple[Array, str]:
+def stance_mask(x: Array, y: Array, stance: str, band: float | None) -> tuple[BoolArray, str]:
     """Boolean stance mask ``(..., N)`` of a closed path sampled uniformly in crank angle."""
     N = x.shape[-1]
     desc = stance_description(stance, band)

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._extras import missing
 from ..errors import ConvergenceError, ModelError
 from ..linkage import assemble
 from ..linkage.dynamics import crank_torque
@@ -354,9 +355,12 @@ def _simplex(u: Array, h: float) -> Array:
 def _search_nsga2(pb: GaitProblem, bud: Budget, seed: int | None) -> tuple[Array, Any]:
     """NSGA-II (pymoo) over every target; returns the compromise design and the front
     (unit-cube designs and their objective rows)."""
-    from pymoo.algorithms.moo.nsga2 import NSGA2
-    from pymoo.core.problem import Problem
-    from pymoo.optimize import minimize as moo_minimize
+    try:
+        from pymoo.algorithms.moo.nsga2 import NSGA2
+        from pymoo.core.problem import Problem
+        from pymoo.optimize import minimize as moo_minimize
+    except ImportError as exc:
+        raise missing("synth", "NSGA-II search", exc) from None
 
     from . import metrics as _self
 

@@ -13,9 +13,15 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import plotly.graph_objects as go
 from numpy.typing import ArrayLike, NDArray
-from plotly.subplots import make_subplots
+
+from .._extras import missing
+
+try:
+    import plotly.graph_objects as go
+    from plotly.subplots import make_subplots
+except ImportError as exc:
+    raise missing("view", "Plotly figures and HTML pages", exc) from None
 
 from ..errors import ModelError
 from ..linkage.model import Linkage

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._extras import missing
 from ..chain.ik import inverse_kinematics
 from ..chain.model import SerialChain
 from ..errors import LeglabError, ModelError
@@ -581,7 +582,10 @@ def serve(
         from ..walker.mujoco import simulate
 
         walk = simulate(model, terrain=terrain, seconds=walk_seconds, settle=min(1.0, walk_seconds / 4))
-    import viser
+    try:
+        import viser
+    except ImportError as exc:
+        raise missing("view", "the viewer", exc) from None
 
     server = _quietly(viser.ViserServer, host=host, port=port, verbose=False)
     bound = int(server.get_port())
