@@ -73,7 +73,7 @@ def test_the_main_job_runs_without_extras(core: Path, tmp_path: Path) -> None:
     (["derive", "planar_3r_leg"], "symbolic"),
     (["sweep", "jansen", "--vary", "BC=38mm:45mm", "--samples", "64", "--dask", "-o", "s.csv"], "dask"),
     (["synth", "jansen", "--vary", "BC=38mm:45mm", "--target", "stroke=max", "--target", "step_height=max",
-      "--method", "nsga2", "--budget", "40", "-o", "best.yaml"], "synth"),
+      "--method", "nsga2", "--budget", "200", "-o", "best.yaml"], "synth"),
 ])
 def test_a_missing_extra_is_one_line_naming_it(core: Path, tmp_path: Path, args: list[str], extra: str) -> None:
     r = _leglab(core, *args, cwd=tmp_path)

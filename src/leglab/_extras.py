@@ -8,18 +8,20 @@ to install (the CLI prints it and exits with code 2), never an ``ImportError`` t
 
 from __future__ import annotations
 
+import importlib
+
 from .errors import MissingExtraError
 
-EXTRAS: dict[str, str] = {
-    "symbolic": "sympy, symengine",
-    "view": "viser, plotly",
-    "urdf": "yourdfpy, lxml",
-    "export": "ezdxf, shapely, lxml, yourdfpy",
-    "video": "imageio-ffmpeg",
-    "dask": "dask[distributed]",
-    "synth": "pymoo",
+EXTRAS: dict[str, tuple[str, ...]] = {
+    "symbolic": ("sympy", "symengine"),
+    "view": ("viser", "plotly"),
+    "urdf": ("yourdfpy", "lxml"),
+    "export": ("ezdxf", "shapely", "lxml", "yourdfpy"),
+    "video": ("imageio_ffmpeg",),
+    "dask": ("dask", "distributed"),
+    "synth": ("pymoo",),
 }
-"""Each extra and the libraries it brings (pyproject.toml's [project.optional-dependencies])."""
+"""Each extra and the modules it brings (pyproject.toml's [project.optional-dependencies])."""
 
 
 def missing(extra: str, what: str, exc: ImportError | None = None) -> MissingExtraError:
@@ -30,4 +32,13 @@ def missing(extra: str, what: str, exc: ImportError | None = None) -> MissingExt
     return MissingExtraError(f"{what} needs leglab's '{extra}' extra{lib}: pip install 'leglab[{extra}]'")
 
 
-__all__ = ["EXTRAS", "missing"]
+def require(extra: str, what: str) -> None:
+    """Raise :func:`missing`'s error now, before any work, if ``extra`` is not installed."""
+    for name in EXTRAS[extra]:
+        try:
+            importlib.import_module(name)
+        except ImportError as exc:
+            raise missing(extra, what, exc) from None
+
+
+__all__ = ["EXTRAS", "missing", "require"]

@@ -242,9 +242,9 @@ def run(
 
 def _run_dask(model: Linkage | Walker, names: list[str], chunks: list[Array], mets: list[str], steps: int, stance: str,
               scheduler: str | None, progress: Any) -> list[Any]:
+    client, cluster = dask_client(scheduler)  # says which extra is missing, if Dask is
     from dask.distributed import as_completed
 
-    client, cluster = dask_client(scheduler)
     try:
         futures = [client.submit(_chunk_frame, model, names, c, mets, steps, stance, pure=False) for c in chunks]
         index = {f.key: i for i, f in enumerate(futures)}

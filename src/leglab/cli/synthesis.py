@@ -329,6 +329,10 @@ def sweep(
         from ..sweep import check_sidecar
 
         check_sidecar(output)
+    if dask is not None:
+        from .._extras import require
+
+        require("dask", "--dask")
     if dask is not None and dask != "local":
         import re
 

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._extras import missing
+from .._extras import missing, require
 from ..errors import ConvergenceError, ModelError
 from ..linkage import assemble
 from ..linkage.dynamics import crank_torque
@@ -256,6 +256,8 @@ def optimize(
     method = "nsga2" if method == "pareto" else method
     if method not in ("de", "nsga2"):
         raise ModelError(f"method: expected 'de' or 'nsga2', got {method!r}")
+    if method == "nsga2":
+        require("synth", "NSGA-II search")  # before any work
     if int(budget) < 100:
         raise ModelError(f"budget: at least 100 evaluations, got {budget}")
     cons = dict(constraints or {})
