@@ -61,11 +61,13 @@ lock: | $(UV)
 	$(UV) lock --upgrade
 
 # the newest versions pyproject allows, not the lock: drift shows here before users see it
+# (each Python found on PATH as python3.X, or as a pyenv version; uv never downloads one)
 test-latest: | $(UV)
 	@set -e; for v in $(PYTHONS); do \
 	    venv=.venv-latest-$$v; \
 	    echo "== Python $$v, newest allowed versions, in $$venv"; \
-	    $(UV) venv --quiet --allow-existing --python $$v $$venv; \
+	    pv=$$(pyenv versions --bare 2>/dev/null | grep -m1 -E "^$$v(\.[0-9]+)?$$" || true); \
+	    PYENV_VERSION=$${pv:-$${PYENV_VERSION:-}} $(UV) venv --quiet --allow-existing --python $$v $$venv; \
 	    $(UV) pip install --quiet --upgrade --python $$venv/bin/python -e '.[dev]'; \
 	    $$venv/bin/ruff check src tests bench examples || { echo "test-latest: FAILED at lint (ruff), Python $$v"; exit 1; }; \
 	    $$venv/bin/mypy --python-version $$v src || { echo "test-latest: FAILED at lint (mypy), Python $$v"; exit 1; }; \

@@ -273,7 +273,8 @@ def optimize(
     start = {k: float(v[0]) for k, v in _self.evaluate(ev, x0[None, :]).items()}
     if not start["ok"]:
         raise ModelError(f"{model.name}: the starting design cannot turn a full revolution")
-    min_ta = float(cons.get("min_transmission_angle", min(np.radians(30.0), start["min_transmission_angle"])))
+    default_ta = min(float(np.radians(30.0)), start["min_transmission_angle"])
+    min_ta = float(cons.get("min_transmission_angle", default_ta))
     max_fs = float(cons.get("max_foot_speed_ratio", 3.0)) * start["max_foot_speed"]
     # each target is measured relative to its own value, or to the start's where it has none
     scales = {k: abs(v) if m in ("=", "<=", ">=") and v != 0 else (abs(start[k]) or 1.0) for k, m, v in tg}
