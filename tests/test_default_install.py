@@ -31,7 +31,8 @@ def core(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _leglab(venv: Path, *args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH")}
+    # as a user's shell: Python writes its bytecode on the first run and later runs reuse it
+    env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH", "PYTHONDONTWRITEBYTECODE")}
     return subprocess.run([str(venv / "bin" / "leglab"), *args], cwd=cwd, env=env, capture_output=True, text=True,
                           timeout=300)
 
