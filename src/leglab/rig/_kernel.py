@@ -1,5 +1,5 @@
 """Compiled (numba) integrator of the crank's reduced equation of motion under a DC motor
-and foot-ground contact, for :func:`leglab.motion.analyze`.
+and foot-ground contact, for :func:`leglab.rig.analyze`.
 
 Why a kernel: the state is one angle and one speed, but the right-hand side (tabulated
 ``I_eq``, ``I_eq'``, ``dV/dtheta``, the foot's velocity coefficients, the terrain and the
@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from ._threads import readonly
+from .._threads import readonly
 
 
 @njit(cache=True)

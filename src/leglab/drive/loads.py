@@ -1,0 +1,107 @@
+"""Loads on a foot: what pushes on the leg's foot while its crank turns.
+
+A contact law against the terrain (:class:`ContactLoad`), a prescribed upward force in stance
+(:class:`PrescribedLoad`, the paper's "input function") or a force recorded elsewhere, for
+example under a walking machine, replayed against the crank angle (:class:`RecordedLoad`).
+They are plain descriptions (parameters, a force as a function of time or angle): the test
+rig (:func:`leglab.rig.analyze`) decides how each one enters the crank torque. They sit
+with the motors, beside the terrain whose contact laws they use, below the rig and the
+walker.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from .._types import Array
+from ..errors import ModelError
+from ..terrain import HuntCrossley, KelvinVoigt
+
+__all__ = ["ContactLoad", "PrescribedLoad", "RecordedLoad", "Load"]
+
+
+@dataclass(frozen=True)
+class ContactLoad:
+    """The ground pushes on the foot through a contact law; ``weight`` (N) is the leg's
+    share of the body weight, which sets the body height (static penetration)."""
+
+    law: HuntCrossley | KelvinVoigt = field(default_factory=HuntCrossley)
+    weight: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.weight) and self.weight > 0):
+            raise ModelError(f"contact load: weight must be positive (N), got {self.weight}")
+
+    def describe(self) -> str:
+        return f"terrain contact ({type(self.law).__name__}), {self.weight:g} N per leg"
+
+
+@dataclass(frozen=True)
+class PrescribedLoad:
+    """A prescribed upward ground force on the foot in stance (the paper's "input
+    function"): ``constant`` (``mean``), ``harmonic`` (``mean + amplitude sin(2 pi f t)``)
+    or ``random`` (``mean`` plus a seeded band-limited noise of RMS ``amplitude``)."""
+
+    kind: Literal["constant", "harmonic", "random"] = "constant"
+    mean: float = 2.0
+    amplitude: float = 0.0
+    frequency: float = 5.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("constant", "harmonic", "random"):
+            raise ModelError(f"prescribed load: kind must be constant, harmonic or random, got {self.kind!r}")
+        if not all(np.isfinite(v) for v in (self.mean, self.amplitude, self.frequency)):
+            raise ModelError("prescribed load: values must be finite")
+
+    def force(self, t: Array) -> Array:
+        if self.kind == "constant":
+            return np.full(t.shape, self.mean)
+        if self.kind == "harmonic":
+            return self.mean + self.amplitude * np.sin(2 * np.pi * self.frequency * t)
+        rng = np.random.default_rng(self.seed)
+        f = np.arange(1, 33) * self.frequency / 8.0
+        ph = rng.uniform(0, 2 * np.pi, f.size)
+        noise = np.sum(np.cos(2 * np.pi * f[:, None] * t[None, :] + ph[:, None]), axis=0) * np.sqrt(2.0 / f.size)
+        return self.mean + self.amplitude * noise
+
+    def describe(self) -> str:
+        if self.kind == "constant":
+            return f"prescribed constant foot force {self.mean:g} N in stance"
+        return f"prescribed {self.kind} foot force {self.mean:g} +- {self.amplitude:g} N in stance"
+
+
+@dataclass(frozen=True, eq=False)
+class RecordedLoad:
+    """A recorded ground force on the foot, ``(fx, fy)`` N in the leg's plane, as a function of
+    the crank angle ``angle`` (rad, increasing, unwrapped over several turns): for example the
+    force the foot felt while the machine walked over rough ground (see
+    :func:`leglab.report.rig_load_from_walk`). Outside the record it repeats periodically."""
+
+    angle: Array
+    fx: Array
+    fy: Array
+    description: str = "recorded foot force"
+
+    def __post_init__(self) -> None:
+        a, fx, fy = (np.asarray(v, float) for v in (self.angle, self.fx, self.fy))
+        if a.ndim != 1 or a.size < 2 or a.shape != fx.shape or a.shape != fy.shape:
+            raise ModelError("recorded load: angle, fx and fy must be 1-D arrays of one length (>= 2)")
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(fx)) and np.all(np.isfinite(fy))) or np.any(np.diff(a) <= 0):
+            raise ModelError("recorded load: values must be finite and the angles strictly increasing")
+
+    def force(self, theta: Array) -> tuple[Array, Array]:
+        a = np.asarray(self.angle, float)
+        span = a[-1] - a[0]
+        u = a[0] + np.mod(np.asarray(theta, float) - a[0], span)
+        return np.interp(u, a, self.fx), np.interp(u, a, self.fy)
+
+    def describe(self) -> str:
+        return self.description
+
+
+Load = ContactLoad | PrescribedLoad | RecordedLoad
+"""A load on the foot: :class:`ContactLoad`, :class:`PrescribedLoad` or :class:`RecordedLoad`."""
