@@ -8,7 +8,8 @@ import time
 from common import table
 
 import leglab
-from leglab.motion import DCMotor, IdealMotor, analyze
+from leglab.drive import DCMotor, IdealMotor
+from leglab.rig import analyze
 from leglab.terrain import parse
 
 

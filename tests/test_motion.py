@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import leglab
+from leglab.drive import ContactLoad, DCMotor, IdealMotor, PrescribedLoad
 from leglab.errors import AssemblyError, LeglabError, ModelError
 from leglab.io import loads
 from leglab.linkage import kinematics
@@ -15,7 +16,7 @@ from leglab.linkage.dynamics import (
     mass_properties,
     simulate_crank,
 )
-from leglab.motion import ContactLoad, DCMotor, IdealMotor, PrescribedLoad, analyze
+from leglab.rig import analyze
 from leglab.terrain import (
     flat,
     fractal,
@@ -149,7 +150,7 @@ def test_dc_integration_matches_scipy():
     motor = DCMotor()
     load = PrescribedLoad("harmonic", mean=1.0, amplitude=0.5, frequency=2.0)
     r = analyze(h, motor=motor, load=load, cycles=2, steps_per_cycle=720)
-    stance = leglab.motion._body_gait(h, 3600)[2]
+    stance = leglab.rig.analysis._body_gait(h, 3600)[2]
 
     def external(t, th, om):
         k = int(np.mod(th, 2 * np.pi) / (2 * np.pi) * 3600) % 3600

@@ -17,10 +17,11 @@ from typer.testing import CliRunner
 
 import leglab
 from leglab.cli import app
+from leglab.drive import DCMotor, IdealMotor
 from leglab.errors import ModelError
 from leglab.io import dumps, loads
 from leglab.linkage.gait import gait_metrics
-from leglab.motion import DCMotor, IdealMotor, analyze
+from leglab.rig import analyze
 from leglab.terrain import sinusoid
 
 JANSEN = """

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 import leglab
+from leglab.drive import DCMotor, IdealMotor
 from leglab.errors import LeglabError, ModelError
 from leglab.io import zoo_path
 from leglab.linkage.dynamics import crank_torque
 from leglab.linkage.gait import gait_metrics
-from leglab.motion import DCMotor, IdealMotor
 from leglab.terrain import iso8608, sinusoid
 from leglab.walker import Chassis, Leg, Walker, _kernel, quasi_static, walker, walker_metrics
 from leglab.walker.mujoco import build, rig, simulate, to_xml

@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 
 from ._json import jsonable
-from .motion import SERIES_UNITS, MotionResult, RecordedLoad
+from .drive import RecordedLoad
+from .rig import SERIES_UNITS, MotionResult
 from .safefile import atomic_write, write_folder
 from .walker import Walker
 

@@ -24,7 +24,7 @@ from ._common import (
 
 
 def _motors(spec: str, rpm: float | None) -> list[tuple[str, Any]]:
-    from ..motion import DCMotor, IdealMotor
+    from ..drive import DCMotor, IdealMotor
 
     out: list[tuple[str, Any]] = []
     for part in spec.split(","):
@@ -91,9 +91,9 @@ def analyze(
     import numpy as np
     from rich.progress import Progress
 
-    from ..motion import IdealMotor, PrescribedLoad
-    from ..motion import analyze as run_rig
+    from ..drive import IdealMotor, PrescribedLoad
     from ..report import rig_load_from_walk, write_machine_report
+    from ..rig import analyze as run_rig
     from ..safefile import check_folder_target
     from ..terrain import parse
     from ..walker.mujoco import simulate
@@ -164,9 +164,9 @@ def drag_leg(
     import numpy as np
     from rich.progress import Progress
 
-    from ..motion import ContactLoad
-    from ..motion import analyze as run_analysis
+    from ..drive import ContactLoad
     from ..report import write_report
+    from ..rig import analyze as run_analysis
     from ..safefile import check_folder_target
     from ..terrain import parse
 
@@ -243,7 +243,7 @@ def walk(
         raise ModelError(f"--seeds: expected 1 to 10000, got {seeds}")
     mot = _walk_motor(motor, w.motor)
     if rpm is not None:
-        from ..motion import IdealMotor
+        from ..drive import IdealMotor
 
         if motor not in (None, "ideal"):
             raise ModelError("--rpm sets the ideal motor's speed; use it with --motor ideal")

@@ -8,9 +8,9 @@ from typing import Any, Literal
 
 from pydantic import Field, field_validator
 
+from ..drive import DCMotor, IdealMotor
 from ..errors import ModelError
 from ..linkage.model import Linkage
-from ..motion import DCMotor, IdealMotor
 from ..walker.model import Chassis, Leg, Walker, walker
 from ._schema import _ANGLE, _LENGTH, Vec3, _inertia_matrix, _ModelSpec, _Strict
 

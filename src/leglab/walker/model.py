@@ -23,12 +23,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain.model import MAX_LENGTH
+from ..drive import DCMotor, IdealMotor
 from ..errors import ModelError
 from ..linkage import check_full_rotation
 from ..linkage.dynamics import mass_properties
 from ..linkage.model import Linkage, StepKind
 from ..mobility import Topology
-from ..motion import DCMotor, IdealMotor
 
 __all__ = ["Leg", "Chassis", "Walker", "walker"]
 
@@ -109,7 +109,7 @@ class Walker:
     ----------
     legs : the legs
     chassis : the body
-    motor : the crankshaft's motor, :class:`~leglab.motion.IdealMotor` or :class:`~leglab.motion.DCMotor`
+    motor : the crankshaft's motor, :class:`~leglab.drive.IdealMotor` or :class:`~leglab.drive.DCMotor`
     foot_radius : m, the radius of the spherical feet (contact happens at the foot point minus it)
     drive : +1 or -1, the shaft's sense that walks towards +x (derived from the legs; the
         legs' own ``sense`` is for each leg alone, on its test rig)
@@ -144,7 +144,7 @@ class Walker:
 
     def rig_leg(self, leg: int = 0) -> Linkage:
         """Leg ``leg``'s linkage with its crank turning the way the shaft turns it when the
-        machine walks (``sense``), for the test rig of :func:`leglab.motion.analyze`. In a
+        machine walks (``sense``), for the test rig of :func:`leglab.rig.analyze`. In a
         machine the shaft's sense is chosen to walk towards +x whatever the leg files say."""
         lg = self.legs[leg]
         return replace(lg.linkage, sense=float(np.sign(lg.dpsi_dtheta(self.drive))))
