@@ -20,13 +20,14 @@ from .safefile import configure_numba_cache
 configure_numba_cache()  # before any kernel is compiled: caches go to the user's cache folder
 
 if TYPE_CHECKING:
-    from . import chain, export, io, linkage, mobility, motion, plot, report, sweep, synthesis, terrain, walker
+    from . import chain, drive, export, io, linkage, mobility, plot, report, rig, sweep, synthesis, terrain, walker
     from .io import list_models, load, save
 
 __version__ = "0.1.0"
 
-_SUBPACKAGES = ("chain", "linkage", "mobility", "motion", "synthesis", "sweep", "terrain", "walker", "io", "plot", "report",
-                "export")
+_SUBPACKAGES = ("chain", "linkage", "mobility", "drive", "rig", "synthesis", "sweep", "terrain", "walker", "io", "plot",
+                "report", "export",
+                "motion")  # deprecated (leglab.rig, leglab.drive): still reachable, left out of __all__
 _FROM_IO = ("load", "save", "list_models")
 
 __all__ = [
@@ -36,7 +37,8 @@ __all__ = [
     "chain",
     "linkage",
     "mobility",
-    "motion",
+    "drive",
+    "rig",
     "synthesis",
     "sweep",
     "terrain",
