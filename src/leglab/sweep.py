@@ -21,11 +21,11 @@ from numpy.typing import NDArray
 
 from ._extras import missing
 from .errors import LeglabError, ModelError
-from .io import atomic_write
 from .linkage import _kernel
 from .linkage.gait import GaitMetrics, loop_points
 from .linkage.locks import full_turn
 from .linkage.model import Linkage
+from .safefile import atomic_write
 from .walker import Walker
 from .walker.quasistatic import WALKER_FIELDS, walker_fields
 
