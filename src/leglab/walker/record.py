@@ -1,0 +1,168 @@
+"""The recorder of a MuJoCo walk: samples the body, the crank, the motor and every foot.
+
+:class:`Recorder` holds the series ((T,) arrays) and the feet ((T, K) arrays, one column per
+foot) in preallocated arrays and fills one row per sample: the body's pose and rates, the
+crank's angle, speed and acceleration, the torque delivered to the legs, the motor's current
+and power, each foot's position, the ground's force on it, its slip speed and sinkage, and
+the stability margin and the loop-closure error. :class:`leglab.walker.mujoco.WalkResult`
+documents every name.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from .build import Built, loop_errors
+from .ledger import Electric
+from .quasistatic import support_margin
+
+__all__ = ["Recorder", "SERIES", "FEET"]
+
+Array = NDArray[np.float64]
+
+SERIES = ("t", "x", "y", "z", "roll", "pitch", "yaw", "roll_rate", "pitch_rate", "yaw_rate", "vx", "vz", "crank_angle",
+          "crank_speed", "crank_accel", "motor_torque", "current", "electrical_power", "mechanical_power",
+          "feet_in_contact", "stability_margin", "loop_error")
+FEET = ("x", "y", "z", "force_x", "force_z", "normal_force", "friction_force", "slip_speed", "penetration", "contact")
+
+
+def _euler(quat: Array) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) of R = Rz(yaw) Ry(pitch) Rx(roll) from a (w, x, y, z) quaternion."""
+    w, x, y, z = quat
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return roll, pitch, yaw
+
+
+class Recorder:
+    """Up to ``nrec`` samples of a walk of the model ``b``; ``electric`` is the DC motor's
+    constants (None for the ideal motor). :meth:`record` fills the next row."""
+
+    def __init__(self, b: Built, nrec: int, electric: Electric | None) -> None:
+        m = b.model
+        self.b, self.m, self.nrec, self.electric = b, m, nrec, electric
+        self.dof = b.shaft_dof
+        self.rotor = float(m.dof_armature[self.dof])
+        K = len(b.foot_geoms)
+        self.S: dict[str, Array] = {k: np.full(nrec, np.nan) for k in SERIES}
+        self.F: dict[str, Array] = {k: np.full((nrec, K), np.nan) for k in FEET}
+        self.geom_to_foot = {gid: k for k, gid in enumerate(b.foot_geoms)}
+        self.foot_ids = np.array(b.foot_geoms, int)
+        self.ground_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ground")
+        self.contact_force = np.zeros(6)
+        self.pen_max = 0.0
+        self.n = 0  # samples taken
+
+    @property
+    def full(self) -> bool:
+        return self.n >= self.nrec
+
+    def last(self, name: str) -> float:
+        """The latest sample of series ``name``."""
+        return float(self.S[name][self.n - 1])
+
+    def record(self, d: Any, tau: float) -> None:
+        """Sample the state at the end of a step; ``tau``: the shaft torque over that step."""
+        k = self.n
+        self.S["t"][k] = d.time
+        self._body(k, d)
+        self._crank(k, d, tau)
+        fp = d.geom_xpos[self.foot_ids]
+        on = self._feet(k, d, fp)
+        self.S["feet_in_contact"][k] = on.sum()
+        self._margin(k, d, fp, on)
+        errs = loop_errors(self.b, d)
+        self.S["loop_error"][k] = float(errs.max()) if errs.size else 0.0
+        self.n += 1
+
+    def _body(self, k: int, d: Any) -> None:
+        S = self.S
+        if self.b.fixed:
+            S["x"][k] = S["y"][k] = S["z"][k] = 0.0
+            S["roll"][k] = S["pitch"][k] = S["yaw"][k] = 0.0
+            S["roll_rate"][k] = S["pitch_rate"][k] = S["yaw_rate"][k] = S["vx"][k] = S["vz"][k] = 0.0
+        else:
+            S["x"][k], S["y"][k], S["z"][k] = d.qpos[0:3]
+            S["roll"][k], S["pitch"][k], S["yaw"][k] = _euler(d.qpos[3:7])
+            S["roll_rate"][k], S["pitch_rate"][k], S["yaw_rate"][k] = d.qvel[3:6]
+            S["vx"][k], S["vz"][k] = d.qvel[0], d.qvel[2]
+
+    def _crank(self, k: int, d: Any, tau: float) -> None:
+        S, dof = self.S, self.dof
+        S["crank_angle"][k] = d.qpos[self.m.jnt_qposadr[self.b.shaft_joint]]
+        S["crank_speed"][k] = d.qvel[dof]
+        S["crank_accel"][k] = d.qacc[dof]
+        S["motor_torque"][k] = tau - self.rotor * d.qacc[dof]  # delivered to the legs
+        if self.electric is not None:
+            i = self.electric.current(d.qvel[dof])
+            S["current"][k] = i
+            S["electrical_power"][k] = self.electric.V * i
+        else:
+            S["current"][k] = 0.0
+            S["electrical_power"][k] = tau * d.qvel[dof]
+        S["mechanical_power"][k] = tau * d.qvel[dof]
+
+    def _feet(self, k: int, d: Any, fp: Array) -> Array:
+        """The feet's row; returns which feet touch the ground (K,) 0/1."""
+        F = self.F
+        F["x"][k], F["y"][k], F["z"][k] = fp[:, 0], fp[:, 1], fp[:, 2]
+        nf, ff, sl, pen, on, fwx, fwz = self._contacts(d, fp)
+        F["normal_force"][k], F["friction_force"][k], F["slip_speed"][k] = nf, ff, sl
+        F["penetration"][k], F["contact"][k] = pen, on
+        F["force_x"][k], F["force_z"][k] = fwx, fwz
+        self.pen_max = max(self.pen_max, float(pen.max()))
+        return on
+
+    def _contacts(self, d: Any, fp: Array) -> tuple[Array, ...]:
+        """Per foot: normal force, friction force, slip speed, penetration, contact (0/1) and
+        the ground's world force on it (x, z), summed over its contacts with the ground."""
+        m, b, cf = self.m, self.b, self.contact_force
+        K = len(b.foot_geoms)
+        nf, ff, sl, pen, on = np.zeros(K), np.zeros(K), np.zeros(K), np.zeros(K), np.zeros(K)
+        fwx, fwz = np.zeros(K), np.zeros(K)
+        for ci in range(d.ncon):
+            c = d.contact[ci]
+            kf = self.geom_to_foot.get(int(c.geom1), self.geom_to_foot.get(int(c.geom2)))
+            if kf is None or self.ground_id not in (int(c.geom1), int(c.geom2)):
+                continue
+            mujoco.mj_contactForce(m, d, ci, cf)
+            # world force on the foot: the contact-frame force acts on geom2
+            fw = np.asarray(c.frame).reshape(3, 3).T @ cf[:3]
+            if b.foot_geoms[kf] == int(c.geom1):
+                fw = -fw
+            fwx[kf] += fw[0]
+            fwz[kf] += fw[2]
+            nf[kf] += cf[0]
+            ff[kf] = math.hypot(ff[kf], math.hypot(cf[1], cf[2]))
+            pen[kf] = max(pen[kf], -float(c.dist))
+            on[kf] = 1.0
+            sl[kf] = self._slip(d, b.foot_geoms[kf], c, fp[kf])
+        return nf, ff, sl, pen, on, fwx, fwz
+
+    def _slip(self, d: Any, geom: int, c: Any, foot: Array) -> float:
+        """The tangential speed (m/s) of the foot's material point at contact ``c``."""
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_GEOM, geom, vel, 0)
+        rvec = np.asarray(c.pos) - foot
+        vc = vel[3:] + np.cross(vel[:3], rvec)
+        nrm = np.asarray(c.frame[:3])
+        vt = vc - np.dot(vc, nrm) * nrm
+        return float(np.linalg.norm(vt))
+
+    def _margin(self, k: int, d: Any, fp: Array, on: Array) -> None:
+        com = d.subtree_com[self.b.chassis]
+        if self.b.fixed:
+            self.S["stability_margin"][k] = np.nan
+        else:
+            self.S["stability_margin"][k] = float(support_margin(fp[None, :, 0], fp[None, :, 1], on[None] > 0,
+                                                                 np.array([com[0]]), np.array([com[1]]))[0])
+
+    def series(self) -> tuple[dict[str, Array], dict[str, Array]]:
+        """The samples taken: the series and the feet, cut to their length."""
+        return {k: v[:self.n] for k, v in self.S.items()}, {k: v[:self.n] for k, v in self.F.items()}

@@ -1,0 +1,278 @@
+"""The dynamic walk: a machine (or one leg on a fixed hip) stepped in MuJoCo and recorded.
+
+:func:`simulate` builds the model (:mod:`.build`) and runs a small loop over four parts,
+in the manner of dm_control's task hooks:
+
+- before each step the controller (the motor law: a DC motor's constant voltage, or the
+  ideal motor's servo set-point ``theta = omega t`` after a smooth start) sets the control,
+  and an optional force pushes on the foot of a leg on its test rig;
+- after each step the energy ledger (:mod:`.ledger`) books the work, and every
+  ``record_every`` the recorder (:mod:`.record`) samples the state;
+- the termination check ends the walk when it diverges, falls or stalls.
+
+The summary (:mod:`.summary`) reduces the record; the outcome is ``summary["status"]``,
+never an exception from the engine.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import ModelError
+from ..linkage.model import Linkage
+from ..motion import DCMotor, IdealMotor
+from ..terrain import Profile
+from .build import Built, build, check_dt
+from .ground import Ground, ground
+from .ledger import Electric, EnergyLedger
+from .model import Walker
+from .quasistatic import quasi_static
+from .record import Recorder
+from .result import WalkResult
+from .summary import summarize
+
+__all__ = ["simulate", "rig", "controller", "Termination"]
+
+Array = NDArray[np.float64]
+Terrain = Profile | tuple[Profile, Profile]
+
+
+# --- before the step: the motor law and the foot's push --------------------------------------
+
+
+@dataclass(frozen=True)
+class _Voltage:
+    """A DC motor: its constant supply voltage."""
+
+    V: float
+
+    def __call__(self, t: float) -> float:
+        return self.V
+
+
+@dataclass(frozen=True)
+class _Servo:
+    """The ideal motor: the servo set-point tracking ``theta = omega (t - ramp/2)`` after a
+    smooth start over ``ramp`` s (ctrl = theta_ref + kv/kp * omega_ref(t))."""
+
+    kp: float
+    kv: float
+    omega: float
+    ramp: float = 0.2
+
+    def __call__(self, t: float) -> float:
+        kp, kv, omega_ref, ramp = self.kp, self.kv, self.omega, self.ramp
+        if t < ramp:
+            th, om = omega_ref * t * t / (2 * ramp), omega_ref * t / ramp
+        else:
+            th, om = omega_ref * (t - ramp / 2), omega_ref
+        return th + kv / kp * om
+
+
+def controller(b: Built, motor: IdealMotor | DCMotor) -> Callable[[float], float]:
+    """The motor law: time (s) -> the actuator's control."""
+    if b.drive == "dc":
+        return _Voltage(motor.voltage if isinstance(motor, DCMotor) else 0.0)
+    return _Servo(b.servo[0], b.servo[1], motor.omega if isinstance(motor, IdealMotor) else 0.0)
+
+
+def _apply_foot_force(m: Any, d: Any, body: int, geom: int, f: Array) -> None:
+    d.xfrc_applied[:] = 0.0
+    d.xfrc_applied[body, :3] = f
+    d.xfrc_applied[body, 3:] = np.cross(d.geom_xpos[geom] - d.xipos[body], f)
+
+
+@dataclass(frozen=True, eq=False)
+class _FootPush:
+    """A constant world force (3,) N on the first foot, applied at its centre."""
+
+    b: Built
+    force: Array
+
+    def __call__(self, d: Any) -> None:
+        _apply_foot_force(self.b.model, d, self.b.foot_bodies[0], self.b.foot_geoms[0], self.force)
+
+
+def _foot_push(b: Built, foot_force: Array | None) -> _FootPush | None:
+    if foot_force is None:
+        return None
+    f = np.asarray(foot_force, float)
+    if f.shape != (3,) or not np.all(np.isfinite(f)):
+        raise ModelError("foot_force: expected three finite numbers (N)")
+    return _FootPush(b, f)
+
+
+# --- after the step: when the walk ends ------------------------------------------------------
+
+
+class Termination:
+    """Ends a walk that diverged (bad accelerations or loop closures open by 5 % of the leg),
+    fell (tilted past 60 deg or the body touching the ground) or stalled (a DC motor below 2 %
+    of its no-load speed for 0.5 s, after the first 0.5 s)."""
+
+    def __init__(self, b: Built, d: Any, motor: IdealMotor | DCMotor, dt: float) -> None:
+        self.b, self.dt = b, dt
+        self.leg_size = b.walker.leg_size
+        self.tip_cos = math.cos(math.radians(60))
+        self.badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+        self.stall_omega = 0.02 * motor.no_load_omega if isinstance(motor, DCMotor) else None
+        self.stall_time = 0.0
+
+    def check(self, d: Any, sampled: bool, rec: Recorder) -> tuple[str, str] | None:
+        """(status, detail) if the walk ends after this step; ``sampled``: a recording step."""
+        return self._diverged(d, sampled, rec) or self._fell(d, sampled) or self._stalled(d, rec)
+
+    def _diverged(self, d: Any, sampled: bool, rec: Recorder) -> tuple[str, str] | None:
+        bad = self.badqacc.number > 0 or (sampled and not np.all(np.isfinite(d.qacc)))
+        if bad or (sampled and rec.last("loop_error") > 0.05 * self.leg_size):
+            return "diverged", (f"the simulation diverged at t = {d.time:.3f} s (loop-closure error "
+                                f"{rec.last('loop_error') * 1e3:.3g} mm); try a smaller dt than {self.dt:g} s")
+        return None
+
+    def _fell(self, d: Any, sampled: bool) -> tuple[str, str] | None:
+        if self.b.fixed or not sampled:
+            return None
+        up_z = 1 - 2 * (d.qpos[4] ** 2 + d.qpos[5] ** 2)
+        if up_z < self.tip_cos:
+            tilt = math.degrees(math.acos(max(-1.0, min(1.0, up_z))))
+            return "fell", f"tipped over at t = {d.time:.2f} s (body tilted {tilt:.0f} deg)"
+        if any(self.b.chassis_geom in (int(c.geom1), int(c.geom2)) for c in d.contact[: d.ncon]):
+            return "fell", f"the body touched the ground at t = {d.time:.2f} s"
+        return None
+
+    def _stalled(self, d: Any, rec: Recorder) -> tuple[str, str] | None:
+        if self.stall_omega is None or not d.time > 0.5:
+            return None
+        self.stall_time = self.stall_time + self.dt if abs(d.qvel[self.b.shaft_dof]) < self.stall_omega else 0.0
+        if self.stall_time > 0.5:
+            return "stalled", (f"the motor stalls at t = {d.time:.2f} s, crank angle "
+                               f"{math.degrees(rec.last('crank_angle')) % 360:.0f} deg: "
+                               "it cannot turn the crank against this load")
+        return None
+
+
+# --- the walk --------------------------------------------------------------------------------
+
+
+def _check_run(dt: float, seconds: float, record_every: float) -> None:
+    check_dt(dt)
+    if not (np.isfinite(seconds) and 0 < seconds <= 3600):
+        raise ModelError(f"seconds: expected a duration in (0, 3600] s, got {seconds}")
+    if not (np.isfinite(record_every) and dt <= record_every <= max(seconds, dt)):
+        raise ModelError(f"record_every: expected a period between dt and the duration, got {record_every}")
+
+
+def _walk_distance(machine: Walker | Linkage, motor: IdealMotor | DCMotor, seconds: float) -> float:
+    """The ground (m) a walk of ``seconds`` needs ahead of its start (with 30 % to spare)."""
+    if not isinstance(machine, Walker):
+        return 0.0
+    qs = quasi_static(machine, np.linspace(0, 2 * np.pi, 72, endpoint=False))
+    rpm = motor.rpm if isinstance(motor, IdealMotor) else motor.no_load_rpm / motor.gear_ratio
+    return 1.3 * abs(float(qs.advance_per_cycle)) * rpm / 60 * seconds + 0.05
+
+
+def _terrain_name(terrain: Terrain | None) -> str:
+    if terrain is None:
+        return "flat"
+    if isinstance(terrain, tuple):
+        return f"{terrain[0].description} | {terrain[1].description}"
+    return terrain.description
+
+
+@dataclass(frozen=True, eq=False)
+class _Parts:
+    """The hooks of one walk."""
+
+    control: Callable[[float], float]
+    push: _FootPush | None
+    ledger: EnergyLedger
+    recorder: Recorder
+    stop: Termination
+
+
+def _run(m: Any, d: Any, p: _Parts, nsteps: int, every: int, seconds: float,
+         progress: Callable[[float], None] | None) -> tuple[str, str]:
+    """Step the walk to its end; returns (status, detail)."""
+    for step in range(1, nsteps + 1):
+        d.ctrl[0] = p.control(d.time)
+        if p.push is not None:
+            p.push(d)
+        mujoco.mj_step(m, d)
+        tau_step = p.ledger.after_step(d)
+        sampled = step % every == 0
+        if sampled and not p.recorder.full:
+            p.recorder.record(d, float(tau_step))
+            if progress is not None:
+                progress(d.time / seconds)
+        end = p.stop.check(d, sampled, p.recorder)
+        if end is not None:
+            return end
+    return "ok", ""
+
+
+def simulate(
+    machine: Walker | Linkage,
+    *,
+    terrain: Terrain | None = None,
+    motor: IdealMotor | DCMotor | None = None,
+    seconds: float = 10.0,
+    dt: float = 2.5e-4,
+    ground_preset: str | Ground = "hard_floor",
+    record_every: float = 0.005,
+    settle: float = 1.0,
+    joint_damping: float = 0.0,
+    foot_force: Array | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> WalkResult:
+    """Walk ``machine`` for ``seconds`` on ``terrain`` (flat by default) and record it.
+
+    A linkage is simulated on a fixed hip (a test rig); ``foot_force`` (3,) N then pushes on
+    its foot in the world frame. ``settle`` (s) of start-up is left out of the mean speed,
+    the cost of transport and the speed extremes. The outcome is ``summary["status"]``:
+    ``ok``, ``fell`` (tipped or the body touched the ground: when and how), ``stalled`` (the
+    motor cannot turn the crank) or ``diverged`` (with a hint), never an exception from the
+    engine.
+    """
+    _check_run(dt, seconds, record_every)
+    mot = motor if motor is not None else (machine.motor if isinstance(machine, Walker) else IdealMotor())
+    b = build(machine, terrain=terrain, ground_preset=ground_preset, motor=mot, dt=dt,
+              distance=_walk_distance(machine, mot, seconds), joint_damping=joint_damping)
+    m, w = b.model, b.walker
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    push = _foot_push(b, foot_force)
+    nsteps = int(round(seconds / dt))
+    every = max(1, int(round(record_every / dt)))
+    control = controller(b, mot)
+    d.ctrl[0] = control(0.0)
+    if push is not None:
+        push(d)
+    mujoco.mj_forward(m, d)
+    electric = Electric.of(mot) if b.drive == "dc" else None
+    parts = _Parts(control=control, push=push, ledger=EnergyLedger(b, electric, dt, push is not None),
+                   recorder=Recorder(b, nsteps // every + 1, electric), stop=Termination(b, d, mot, dt))
+    parts.ledger.start(d)
+    parts.recorder.record(d, float(d.qfrc_actuator[b.shaft_dof]))
+    status, detail = _run(m, d, parts, nsteps, every, seconds, progress)
+    dE = parts.ledger.finish(d)
+    S, Fe = parts.recorder.series()
+    summary = summarize(w, b.fixed, S, Fe, parts.ledger.work, parts.ledger.elec, dE, status, detail, settle=settle,
+                        pen_max=parts.recorder.pen_max, leg_size=w.leg_size, is_dc=b.drive == "dc")
+    return WalkResult(walker=w.name, terrain=_terrain_name(terrain), motor=mot.describe(), ground=ground(ground_preset).name,
+                      series=S, feet=Fe, foot_names=tuple(leg.name for leg in w.legs), summary=summary.to_dict())
+
+
+def rig(linkage: Linkage, *, rpm: float = 60.0, seconds: float = 2.0, dt: float = 2e-4,
+        foot_force: Array | None = None) -> WalkResult:
+    """One leg on a fixed hip driven at constant speed (the engine-against-engine check of
+    :func:`leglab.linkage.crank_torque`); ``foot_force`` (2,) N in the leg plane (x, y up)."""
+    f3 = None if foot_force is None else np.array([float(foot_force[0]), 0.0, float(foot_force[1])])
+    return simulate(linkage, motor=IdealMotor(rpm=rpm), seconds=seconds, dt=dt, foot_force=f3, record_every=dt * 5,
+                    settle=0.5)

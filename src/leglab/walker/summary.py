@@ -1,0 +1,237 @@
+"""The summary of a dynamic walk as a typed object (:class:`WalkSummary`), and how it is computed.
+
+:func:`summarize` reduces a walk's recorded series, its feet and its energy ledger to the
+scalars a report quotes (speed, cost of transport, torque, body motion, contact, loop error,
+the energy balance). :meth:`WalkSummary.to_dict` is the string-keyed dict
+:attr:`leglab.walker.mujoco.WalkResult.summary` holds (same keys, same order). No MuJoCo here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .model import Walker
+
+__all__ = ["WalkSummary", "EnergySummary", "summarize"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class EnergySummary:
+    """The walk's energy balance (J): the electrical side ``V i = R i^2 + gearbox + k i G omega``
+    and the mechanical side (work in = change of mechanical energy + dissipation); the
+    residuals close each balance (zero up to the integration error)."""
+
+    electrical_J: float
+    winding_loss_J: float
+    gearbox_loss_J: float
+    mechanical_work_J: float
+    delta_mechanical_energy_J: float
+    contact_dissipation_J: float
+    loop_constraint_dissipation_J: float
+    joint_friction_J: float
+    joint_damping_J: float
+    mechanical_residual_J: float
+    electrical_residual_J: float
+
+    def to_dict(self) -> dict[str, float]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class WalkSummary:
+    """The scalars of a walk (SI; speeds after ``settle``); ``status`` is ``ok``, ``fell``,
+    ``stalled`` or ``diverged``, ``status_detail`` says when and why. ``contact_fraction``:
+    leg name -> fraction of the time its foot is down."""
+
+    status: str
+    status_detail: str
+    walker: str
+    duration_s: float
+    mass_kg: float
+    mean_forward_speed_mps: float
+    distance_m: float
+    cost_of_transport: float
+    mean_electrical_power_W: float
+    energy_per_metre_J: float
+    torque_peak_Nm: float
+    torque_rms_Nm: float
+    crank_speed_min_rpm: float
+    crank_speed_max_rpm: float
+    crank_speed_mean_rpm: float
+    body_heave_rms_m: float
+    body_heave_peak_m: float
+    body_pitch_rms_rad: float
+    body_pitch_peak_rad: float
+    min_stability_margin_m: float
+    airborne_fraction: float
+    feet_in_contact_min: int
+    contact_fraction: dict[str, float]
+    slip_fraction: float
+    max_penetration_m: float
+    loop_error_max_m: float
+    loop_error_max_rel: float
+    energy: EnergySummary
+
+    def to_dict(self) -> dict[str, Any]:
+        """The summary as the dict :attr:`WalkResult.summary` holds (a fresh copy)."""
+        out: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(self)}
+        out["contact_fraction"] = dict(self.contact_fraction)
+        out["energy"] = self.energy.to_dict()
+        return out
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> WalkSummary:
+        """The inverse of :meth:`to_dict`."""
+        kw = dict(d)
+        kw["contact_fraction"] = dict(d["contact_fraction"])
+        kw["energy"] = EnergySummary(**d["energy"])
+        return cls(**kw)
+
+
+def _min_margin(S: dict[str, Array], late: NDArray[np.bool_]) -> float:
+    """The smallest stability margin while at least one foot is down (airborne instants,
+    brief bounces of stiff contacts, have no support polygon)."""
+    down = late & (S["feet_in_contact"] > 0)
+    return float(np.min(S["stability_margin"][down])) if down.any() else float("nan")
+
+
+def _slip_fraction(Fe: dict[str, Array], late: NDArray[np.bool_], v: float) -> float:
+    on = Fe["contact"][late] > 0
+    if not on.any():
+        return 0.0
+    thr = max(0.05 * abs(v), 1e-3)
+    return float(np.mean(Fe["slip_speed"][late][on] > thr))
+
+
+def _late(t: Array, settle: float) -> NDArray[np.bool_]:
+    """The samples after the start-up (``settle`` s, at most half the walk)."""
+    return t >= min(settle, 0.5 * t[-1]) if t.size else np.zeros(0, bool)
+
+
+def _speed(S: dict[str, Array], late: NDArray[np.bool_]) -> float:
+    """The mean forward speed after the start-up."""
+    tl = S["t"][late]
+    dist = float(S["x"][late][-1] - S["x"][late][0]) if late.sum() > 1 else 0.0
+    dur = float(tl[-1] - tl[0]) if late.sum() > 1 else 0.0
+    return dist / dur if dur > 0 else 0.0
+
+
+def _torque(S: dict[str, Array], late: NDArray[np.bool_]) -> tuple[float, float]:
+    """Peak and RMS motor torque (N m)."""
+    tau = S["motor_torque"][late] if late.any() else S["motor_torque"]
+    if not tau.size:
+        return 0.0, 0.0
+    return float(np.max(np.abs(tau))), float(np.sqrt(np.mean(tau**2)))
+
+
+def _crank_rpm(S: dict[str, Array], late: NDArray[np.bool_]) -> tuple[float, float, float]:
+    """Smallest, largest and mean crank speed (rpm)."""
+    if not late.any():
+        return 0.0, 0.0, 0.0
+    w = S["crank_speed"][late]
+    return (float(np.min(w) * 60 / (2 * np.pi)), float(np.max(w) * 60 / (2 * np.pi)),
+            float(np.mean(w) * 60 / (2 * np.pi)))
+
+
+def _body(S: dict[str, Array], late: NDArray[np.bool_]) -> tuple[float, float, float, float]:
+    """Heave RMS and peak-to-peak (m), pitch RMS about its mean and peak (rad)."""
+    z, pitch = S["z"][late], S["pitch"][late]
+    if not z.size:
+        return 0.0, 0.0, 0.0, 0.0
+    return (float(np.std(z)), float(np.ptp(z)), float(np.sqrt(np.mean((pitch - pitch.mean()) ** 2))),
+            float(np.max(np.abs(pitch))))
+
+
+def _contact(S: dict[str, Array], Fe: dict[str, Array], late: NDArray[np.bool_],
+             w: Walker) -> tuple[float, int, dict[str, float]]:
+    """The fraction of time with no foot down, the fewest feet down, each foot's time down."""
+    if not late.any():
+        return 0.0, 0, {}
+    return (float(np.mean(S["feet_in_contact"][late] == 0)), int(np.min(S["feet_in_contact"][late])),
+            {n: float(np.mean(Fe["contact"][late, k])) for k, n in enumerate(leg.name for leg in w.legs)})
+
+
+def _loop_error(S: dict[str, Array], leg_size: float) -> tuple[float, float]:
+    """The largest loop-closure error (m) and its ratio to the leg size."""
+    if not S["t"].size:
+        return 0.0, 0.0
+    return float(np.max(S["loop_error"])), float(np.max(S["loop_error"])) / leg_size
+
+
+def _energy(work: dict[str, float], elec: dict[str, float], dE: float, is_dc: bool) -> EnergySummary:
+    mech_in = float(work["actuator"] + work["applied"])
+    dissip = -(work["contact"] + work["equality"] + work["friction_loss"] + work["passive"])
+    return EnergySummary(
+        electrical_J=elec["electrical"], winding_loss_J=elec["winding"], gearbox_loss_J=elec["gearbox"],
+        mechanical_work_J=mech_in, delta_mechanical_energy_J=dE, contact_dissipation_J=-work["contact"],
+        loop_constraint_dissipation_J=-work["equality"], joint_friction_J=-work["friction_loss"],
+        joint_damping_J=-work["passive"],
+        mechanical_residual_J=mech_in - dE - dissip,
+        electrical_residual_J=elec["electrical"] - elec["winding"] - elec["gearbox"] - work["actuator"] if is_dc else 0.0,
+    )
+
+
+def summarize(w: Walker, fixed: bool, S: dict[str, Array], Fe: dict[str, Array], work: dict[str, float],
+              elec: dict[str, float], dE: float, status: str, detail: str, *, settle: float, pen_max: float,
+              leg_size: float, is_dc: bool) -> WalkSummary:
+    """The summary of a walk.
+
+    Parameters
+    ----------
+    w, fixed
+        The machine, and whether it stood on a fixed hip (then no stability margin).
+    S, Fe
+        The recorded series ((T,) arrays) and the feet ((T, K) arrays).
+    work, elec
+        The energy ledger's mechanical works and electrical energies (J).
+    dE
+        The change of mechanical energy over the walk (J).
+    status, detail
+        How the walk ended.
+    """
+    t = S["t"]
+    late = _late(t, settle)
+    v = _speed(S, late)
+    mg = w.total_mass * w.gravity
+    p_el = float(np.mean(S["electrical_power"][late])) if late.any() else float("nan")
+    tau_peak, tau_rms = _torque(S, late)
+    rpm_min, rpm_max, rpm_mean = _crank_rpm(S, late)
+    heave_rms, heave_peak, pitch_rms, pitch_peak = _body(S, late)
+    airborne, down_min, contact = _contact(S, Fe, late, w)
+    loop_max, loop_rel = _loop_error(S, leg_size)
+    return WalkSummary(
+        status=status,
+        status_detail=detail,
+        walker=w.name,
+        duration_s=float(t[-1] - t[0]) if t.size > 1 else 0.0,
+        mass_kg=w.total_mass,
+        mean_forward_speed_mps=v,
+        distance_m=float(S["x"][-1] - S["x"][0]) if t.size else 0.0,
+        cost_of_transport=p_el / (mg * v) if v > 0 and is_dc else float("nan"),
+        mean_electrical_power_W=p_el,
+        energy_per_metre_J=p_el / v if v > 0 else float("nan"),
+        torque_peak_Nm=tau_peak,
+        torque_rms_Nm=tau_rms,
+        crank_speed_min_rpm=rpm_min,
+        crank_speed_max_rpm=rpm_max,
+        crank_speed_mean_rpm=rpm_mean,
+        body_heave_rms_m=heave_rms,
+        body_heave_peak_m=heave_peak,
+        body_pitch_rms_rad=pitch_rms,
+        body_pitch_peak_rad=pitch_peak,
+        min_stability_margin_m=_min_margin(S, late) if not fixed else float("nan"),
+        airborne_fraction=airborne,
+        feet_in_contact_min=down_min,
+        contact_fraction=contact,
+        slip_fraction=_slip_fraction(Fe, late, v),
+        max_penetration_m=pen_max,
+        loop_error_max_m=loop_max,
+        loop_error_max_rel=loop_rel,
+        energy=_energy(work, elec, dE, is_dc),
+    )
