@@ -68,6 +68,15 @@ def _members(linkage: Linkage) -> dict[int, list[int]]:
     return members
 
 
+def _crank_link(linkage: Linkage, leg: str) -> int:
+    """The link that joins the crank pivot and the crank pin."""
+    crank_pin, pivot = linkage.crank.point, linkage.crank.refs[0]
+    crank = next((b for b, body in enumerate(linkage.bodies) if pivot in body.points and crank_pin in body.points), None)
+    if crank is None:
+        raise ModelError(f"leg {leg!r}: no link joins the crank pivot and the crank pin")
+    return crank
+
+
 def _spanning_edges(linkage: Linkage, members: dict[int, list[int]], crank: int, pivot: int) -> list[TreeEdge]:
     """The crank on the shaft, then breadth first from the frame and the crank."""
     edges = [TreeEdge(pivot, SHAFT, crank, hinge=False)]
@@ -129,11 +138,9 @@ def leg_tree(linkage: Linkage, name: str | None = None) -> tuple[LegTree, tuple[
         the crank pivot, or exactly one of ``closures``, in pin order.
     """
     leg = linkage.name if name is None else name
-    crank_pin, pivot = linkage.crank.point, linkage.crank.refs[0]
+    pivot = linkage.crank.refs[0]
     members = _members(linkage)
-    crank = next((b for b, body in enumerate(linkage.bodies) if pivot in body.points and crank_pin in body.points), None)
-    if crank is None:
-        raise ModelError(f"leg {leg!r}: no link joins the crank pivot and the crank pin")
+    crank = _crank_link(linkage, leg)
     edges = _spanning_edges(linkage, members, crank, pivot)
     placed = {e.child for e in edges}
     missing = [linkage.bodies[b].name for b in range(len(linkage.bodies)) if b not in placed]
