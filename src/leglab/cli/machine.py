@@ -96,7 +96,7 @@ def analyze(
     from ..report import rig_load_from_walk, write_machine_report
     from ..safefile import check_folder_target
     from ..terrain import parse
-    from ..walker.mujoco import simulate
+    from ..walker.simulate import simulate
 
     fmt = _figure_format(figures)
     w = _walker(_io().load(model), "analyze")
@@ -235,7 +235,7 @@ def walk(
     from rich.progress import Progress
 
     from ..terrain import parse
-    from ..walker.mujoco import simulate
+    from ..walker.simulate import simulate
 
     fmt = _figure_format(figures)
     w = _walker(_io().load(model), "walk")
@@ -303,7 +303,7 @@ def _figure_format(name: str) -> str:
 
 def _ground(spec: str) -> Any:
     """A ground preset name, or MU:TIMECONST[:DAMPRATIO]."""
-    from ..walker.mujoco import Ground, ground
+    from ..walker.ground import Ground, ground
 
     if ":" not in spec:
         return ground(spec)
@@ -315,7 +315,7 @@ def _ground(spec: str) -> Any:
 
 def _walk_dask(w: Any, profiles: list[Any], mot: Any, seconds: float, dt: float, ground_preset: Any, address: str) -> list[Any]:
     from ..sweep import dask_client
-    from ..walker.mujoco import simulate
+    from ..walker.simulate import simulate
 
     client, cluster = dask_client(address)
     try:

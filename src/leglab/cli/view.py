@@ -56,7 +56,7 @@ def view(
             written = linkage_page(m, html)
         elif isinstance(m, Walker):
             from ..view.pages import walk_page
-            from ..walker.mujoco import simulate
+            from ..walker.simulate import simulate
 
             walk = simulate(m, terrain=prof, seconds=walk_seconds, settle=min(1.0, walk_seconds / 4))
             written = walk_page(walk, html, walker=m, terrain=prof)

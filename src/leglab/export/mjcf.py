@@ -182,7 +182,7 @@ def to_mjcf(model: Any, **kwargs: Any) -> str:
     from ..walker.model import Walker
 
     if isinstance(model, (Linkage, Walker)):
-        from ..walker.mujoco import build
+        from ..walker.build import build
 
         b = build(model, **kwargs)
         return _full_precision(str(b.spec.to_xml()), b.model)
