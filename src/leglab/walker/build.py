@@ -34,11 +34,11 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from ..drive import DCMotor, IdealMotor
 from ..errors import ModelError
 from ..linkage import assemble
 from ..linkage.dynamics import equivalent_inertia, mass_properties
 from ..linkage.model import Linkage
-from ..motion import DCMotor, IdealMotor
 from ..terrain import Profile
 from .ground import Ground, _terrain_span, add_ground, contact_kw, ground, profiles
 from .leg_tree import GROUND, SHAFT, Closure, leg_tree
@@ -130,7 +130,7 @@ def _as_walker(machine: Walker | Linkage, motor: IdealMotor | DCMotor | None, fi
     one = walker(machine.name, [Leg(name="leg", linkage=machine)], Chassis(mass=1.0, size=(0.05, 0.02, 0.02)),
                  motor=motor, foot_radius=0.002)
     # on a fixed hip the shaft turns the way the linkage's own crank does (its sense), as on
-    # the test rig of leglab.motion, not the way that would walk a free machine towards +x
+    # the test rig of leglab.rig, not the way that would walk a free machine towards +x
     return replace(one, drive=float(machine.sense)), True
 
 

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from ..motion import DCMotor, IdealMotor
+from ..drive import DCMotor, IdealMotor
 from .build import Built
 
 __all__ = ["Electric", "EnergyLedger", "mechanical_energy"]

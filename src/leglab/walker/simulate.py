@@ -25,9 +25,9 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from ..drive import DCMotor, IdealMotor
 from ..errors import ModelError
 from ..linkage.model import Linkage
-from ..motion import DCMotor, IdealMotor
 from ..terrain import Profile
 from .build import Built, build, check_dt
 from .ground import Ground, ground
