@@ -110,28 +110,64 @@ def _validate_linkage(data: dict[str, Any]) -> LinkageSpec:
 
 
 def _build_linkage(spec: LinkageSpec, source: str) -> Linkage:
-    L = _LENGTH[spec.units.length]
-    A = _ANGLE[spec.units.angle]
-    names: list[str] = []
-    values: list[float] = []
-    pnames: list[str] = []
-    index: dict[str, int] = {}  # point name -> index, and the set of dimension names: a file of
-    taken: set[str] = set()  # 20,000 points builds in linear time
+    """The linkage a validated file describes (lengths in SI, every reference checked)."""
+    return _LinkageBuilder(spec, source).build()
 
-    def add_point(name: str, key: str) -> int:
-        if name in index:
+
+class _LinkageBuilder:
+    """One file's build, step by step in the file's order: the ground points, the crank, the
+    joints, the foot, the declared links, attached points riding on their hosts, then the bars
+    that dyads, the crank and sliders imply. Each step checks what it adds, so the first error
+    in the file's order is the one reported.
+
+    The state: point names and their indices, the dimension vector with its names (both in
+    solve order), the rigid point pairs (dyad, crank and slider bars), the attached points'
+    frames and the bodies so far. Lookups are dicts and sets, so a file of 20,000 points builds
+    in linear time.
+    """
+
+    def __init__(self, spec: LinkageSpec, source: str) -> None:
+        self.spec, self.source = spec, source
+        self.L = _LENGTH[spec.units.length]
+        self.names: list[str] = []
+        self.values: list[float] = []
+        self.pnames: list[str] = []
+        self.index: dict[str, int] = {}  # point name -> index
+        self.taken: set[str] = set()  # the dimension names so far
+        self.ground: tuple[int, ...] = ()
+        self.steps: list[Step] = []
+        self.rigid: set[frozenset[int]] = set()
+        self.attached_frames: dict[int, tuple[int, int]] = {}
+        self.bodies: list[Body] = []
+
+    def build(self) -> Linkage:
+        self.add_ground()
+        self.add_crank()
+        for k, j in enumerate(self.spec.joints):
+            self.add_joint(j, f"joints[{k}]")
+        foot = self.find_foot()
+        for k, ls in enumerate(self.spec.links):
+            self.add_link(ls, f"links[{k}]")
+        self.add_riders()
+        self.add_implied_bars()
+        return self.linkage(foot)
+
+    # -- points and dimensions ------------------------------------------------------------
+
+    def add_point(self, name: str, key: str) -> int:
+        if name in self.index:
             raise ModelError(f"{key}: duplicate point name {name!r}")
-        index[name] = len(names)
-        names.append(name)
-        return len(names) - 1
+        self.index[name] = len(self.names)
+        self.names.append(name)
+        return len(self.names) - 1
 
-    def ref(name: str, key: str) -> int:
-        if name not in index:
+    def ref(self, name: str, key: str) -> int:
+        if name not in self.index:
             raise ModelError(f"{key}: point {name!r} is unknown or used before it is defined")
-        return index[name]
+        return self.index[name]
 
-    def add_param(name: str, value: float) -> int:
-        if name in taken:  # points AB and C, and A and BC, would both name a length ABC
+    def add_param(self, name: str, value: float) -> int:
+        if name in self.taken:  # points AB and C, and A and BC, would both name a length ABC
             raise ModelError(f"{name}: two dimensions would share this name; rename a point (names are joined, "
                              "e.g. A and BC give ABC, like AB and C)")
         # checked after the unit conversion: 5e-324 mm is 0 m, 1e308 mm overflows
@@ -139,62 +175,140 @@ def _build_linkage(spec: LinkageSpec, source: str) -> Linkage:
             raise ModelError(f"{name}: {value:g} m is not a mechanism's length (at most {MAX_LENGTH:g} m; check the units)")
         if "." not in name and not value > 0:
             raise ModelError(f"{name}: a length must be positive, got {value:g} m after the unit conversion")
-        pnames.append(name)
-        taken.add(name)
-        values.append(value)
-        return len(values) - 1
+        self.pnames.append(name)
+        self.taken.add(name)
+        self.values.append(value)
+        return len(self.values) - 1
 
-    ground_steps = []
-    for g, (x, y) in spec.ground.items():
-        i = add_point(g, f"ground.{g}")
-        ground_steps.append(i)
-        add_param(f"{g}.x", x * L)
-        add_param(f"{g}.y", y * L)
-    ground = tuple(ground_steps)
-    pivot = ref(spec.crank.pivot, "crank.pivot")
-    if pivot not in ground:
-        raise ModelError(f"crank.pivot: {spec.crank.pivot!r} must be a ground point")
-    pin = add_point(spec.crank.name, "crank.name")
-    crank = Step(StepKind.CRANK, pin, (pivot,), (add_param(f"{spec.crank.pivot}{spec.crank.name}", spec.crank.length * L),))
-    steps = [crank]
-    rigid: set[frozenset[int]] = {frozenset((pivot, pin))}
-    attached_frames: dict[int, tuple[int, int]] = {}
-    for k, j in enumerate(spec.joints):
-        key = f"joints[{k}]"
+    def _two(self, names: tuple[str, str], key: str) -> tuple[int, int]:
+        """Two distinct known points."""
+        a, b = self.ref(names[0], key), self.ref(names[1], key)
+        if a == b:
+            raise ModelError(f"{key}: the two points must differ")
+        return a, b
+
+    # -- the steps, in the file's order ---------------------------------------------------
+
+    def add_ground(self) -> None:
+        ground = []
+        for g, (x, y) in self.spec.ground.items():
+            ground.append(self.add_point(g, f"ground.{g}"))
+            self.add_param(f"{g}.x", x * self.L)
+            self.add_param(f"{g}.y", y * self.L)
+        self.ground = tuple(ground)
+
+    def add_crank(self) -> None:
+        c = self.spec.crank
+        pivot = self.ref(c.pivot, "crank.pivot")
+        if pivot not in self.ground:
+            raise ModelError(f"crank.pivot: {c.pivot!r} must be a ground point")
+        pin = self.add_point(c.name, "crank.name")
+        self.steps.append(Step(StepKind.CRANK, pin, (pivot,), (self.add_param(f"{c.pivot}{c.name}", c.length * self.L),)))
+        self.rigid.add(frozenset((pivot, pin)))
+
+    def add_joint(self, j: DyadSpec | SliderSpec | AttachedSpec, key: str) -> None:
+        L = self.L
         if isinstance(j, DyadSpec):
-            p1, p2 = ref(j.from_[0], f"{key}.from"), ref(j.from_[1], f"{key}.from")
-            if p1 == p2:
-                raise ModelError(f"{key}.from: the two points must differ")
-            i = add_point(j.name, f"{key}.name")
-            prm = (add_param(f"{j.from_[0]}{j.name}", j.lengths[0] * L), add_param(f"{j.from_[1]}{j.name}", j.lengths[1] * L))
-            steps.append(Step(StepKind.DYAD, i, (p1, p2), prm, 1.0 if j.side == "left" else -1.0))
-            rigid |= {frozenset((p1, i)), frozenset((p2, i))}
+            p1, p2 = self._two(j.from_, f"{key}.from")
+            i = self.add_point(j.name, f"{key}.name")
+            prm = (self.add_param(f"{j.from_[0]}{j.name}", j.lengths[0] * L), self.add_param(f"{j.from_[1]}{j.name}", j.lengths[1] * L))
+            self.steps.append(Step(StepKind.DYAD, i, (p1, p2), prm, 1.0 if j.side == "left" else -1.0))
+            self.rigid |= {frozenset((p1, i)), frozenset((p2, i))}
         elif isinstance(j, SliderSpec):
-            a = ref(j.slider.from_, f"{key}.slider.from")
-            l1, l2 = ref(j.slider.line[0], f"{key}.slider.line"), ref(j.slider.line[1], f"{key}.slider.line")
-            if l1 == l2:
-                raise ModelError(f"{key}.slider.line: the two points must differ")
-            i = add_point(j.name, f"{key}.name")
-            slider_len = add_param(f"{j.slider.from_}{j.name}", j.slider.length * L)
-            steps.append(Step(StepKind.SLIDER, i, (a, l1, l2), (slider_len,), 1.0 if j.side == "ahead" else -1.0))
-            rigid.add(frozenset((a, i)))
+            a = self.ref(j.slider.from_, f"{key}.slider.from")
+            l1, l2 = self._two(j.slider.line, f"{key}.slider.line")
+            i = self.add_point(j.name, f"{key}.name")
+            slider_len = self.add_param(f"{j.slider.from_}{j.name}", j.slider.length * L)
+            self.steps.append(Step(StepKind.SLIDER, i, (a, l1, l2), (slider_len,), 1.0 if j.side == "ahead" else -1.0))
+            self.rigid.add(frozenset((a, i)))
         else:
-            a, c = ref(j.frame[0], f"{key}.frame"), ref(j.frame[1], f"{key}.frame")
-            if a == c:
-                raise ModelError(f"{key}.frame: the two points must differ")
-            i = add_point(j.name, f"{key}.name")
-            prm = (add_param(f"{j.name}.u", j.at[0] * L), add_param(f"{j.name}.v", j.at[1] * L))
-            steps.append(Step(StepKind.ATTACHED, i, (a, c), prm))
-            attached_frames[i] = (a, c)
-    foot = ref(spec.foot, "foot")
-    if foot in ground:
-        raise ModelError(f"foot: {spec.foot!r} is a ground point; the foot must be a moving point")
+            a, c = self._two(j.frame, f"{key}.frame")
+            i = self.add_point(j.name, f"{key}.name")
+            prm = (self.add_param(f"{j.name}.u", j.at[0] * L), self.add_param(f"{j.name}.v", j.at[1] * L))
+            self.steps.append(Step(StepKind.ATTACHED, i, (a, c), prm))
+            self.attached_frames[i] = (a, c)
 
-    def is_rigid(points: list[int]) -> bool:
-        def pair(a: int, b: int) -> bool:
-            return frozenset((a, b)) in rigid or (a in ground and b in ground)
+    def find_foot(self) -> int:
+        foot = self.ref(self.spec.foot, "foot")
+        if foot in self.ground:
+            raise ModelError(f"foot: {self.spec.foot!r} is a ground point; the foot must be a moving point")
+        return foot
 
-        if len(points) < 2 or not (pair(points[0], points[1]) or _frame_pair(points[0], points[1])):
+    def add_link(self, ls: LinkSpec, key: str) -> None:
+        pts = [self.ref(p, f"{key}.points") for p in ls.points]
+        if len(set(pts)) != len(pts):
+            raise ModelError(f"{key}.points: a point is listed twice")
+        if not self.is_rigid(pts):
+            raise ModelError(
+                f"{key} ({ls.name}): points {', '.join(ls.points)} are not rigidly related "
+                "(each point must be tied to two others of the link by dyad lengths, or attached)"
+            )
+        if any(b.name == ls.name for b in self.bodies):
+            raise ModelError(f"{key}.name: duplicate link name {ls.name!r}")
+        self.bodies.append(_body(ls, pts, self.names, self.L, key))
+
+    def add_riders(self) -> None:
+        """Attached points ride on the body through their frame points."""
+        names, bodies = self.names, self.bodies
+        on_body = {p for b in bodies for p in b.points}
+        riders: dict[int, list[int]] = {}  # host body -> attached points it gains (added once: linear time)
+        for i, (a, c) in self.attached_frames.items():
+            if i in on_body:
+                continue
+            host = next((n for n, b in enumerate(bodies) if a in b.points and c in b.points), None)
+            if host is None:
+                if not self.is_rigid([a, c]):
+                    raise ModelError(f"{names[i]}: frame points {names[a]}, {names[c]} are not on one rigid link")
+                host = len(bodies)
+                bodies.append(Body(f"{names[a]}{names[c]}", (a, c), declared=False))
+            riders.setdefault(host, []).append(i)
+        for host, extra in riders.items():
+            bodies[host] = bodies[host].with_points(extra)
+
+    def add_implied_bars(self) -> None:
+        """Bars implied by dyads, the crank and sliders that no listed link covers."""
+        for pair in sorted(self.rigid, key=lambda s: sorted(s)):
+            a, b = sorted(pair)
+            if a in self.ground and b in self.ground:
+                continue
+            if not any(a in body.points and b in body.points for body in self.bodies):
+                self.bodies.append(Body(f"{self.names[a]}{self.names[b]}", (a, b), declared=False))
+
+    def linkage(self, foot: int) -> Linkage:
+        spec = self.spec
+        params = np.array(self.values)
+        params.flags.writeable = False
+        return Linkage(
+            name=spec.name,
+            names=tuple(self.names),
+            ground=self.ground,
+            steps=tuple(self.steps),
+            params=params,
+            parameter_names=tuple(self.pnames),
+            foot=foot,
+            bodies=tuple(self.bodies),
+            phase=spec.crank.phase * _ANGLE[spec.units.angle],
+            sense=-1.0 if spec.crank.sense == "cw" else 1.0,
+            gravity=(float(spec.gravity[0]), float(spec.gravity[1])),  # always m/s^2
+            description=spec.description,
+            source=self.source,
+        )
+
+    # -- rigidity ---------------------------------------------------------------------------
+
+    def _pair(self, a: int, b: int) -> bool:
+        """A bar between a and b (both ground points count as one)."""
+        return frozenset((a, b)) in self.rigid or (a in self.ground and b in self.ground)
+
+    def _frame_pair(self, a: int, b: int) -> bool:
+        """One of a, b is attached in a frame through the other."""
+        fr_a, fr_b = self.attached_frames.get(a), self.attached_frames.get(b)
+        return (fr_a is not None and b in fr_a) or (fr_b is not None and a in fr_b)
+
+    def is_rigid(self, points: list[int]) -> bool:
+        """The points move as one body: from the first two (a bar or a frame), each further
+        point joins by bars to two points already in, or by its attachment frame."""
+        if len(points) < 2 or not (self._pair(points[0], points[1]) or self._frame_pair(points[0], points[1])):
             return False
         done = {points[0], points[1]}
         grew = True
@@ -203,68 +317,11 @@ def _build_linkage(spec: LinkageSpec, source: str) -> Linkage:
             for p in points:
                 if p in done:
                     continue
-                fr = attached_frames.get(p)
-                if (fr is not None and set(fr) <= done) or sum(pair(p, q) for q in done) >= 2:
+                fr = self.attached_frames.get(p)
+                if (fr is not None and set(fr) <= done) or sum(self._pair(p, q) for q in done) >= 2:
                     done.add(p)
                     grew = True
         return done == set(points)
-
-    def _frame_pair(a: int, b: int) -> bool:
-        fr_a, fr_b = attached_frames.get(a), attached_frames.get(b)
-        return (fr_a is not None and b in fr_a) or (fr_b is not None and a in fr_b)
-
-    bodies: list[Body] = []
-    for k, ls in enumerate(spec.links):
-        pts = [ref(p, f"links[{k}].points") for p in ls.points]
-        if len(set(pts)) != len(pts):
-            raise ModelError(f"links[{k}].points: a point is listed twice")
-        if not is_rigid(pts):
-            raise ModelError(
-                f"links[{k}] ({ls.name}): points {', '.join(ls.points)} are not rigidly related "
-                "(each point must be tied to two others of the link by dyad lengths, or attached)"
-            )
-        if any(b.name == ls.name for b in bodies):
-            raise ModelError(f"links[{k}].name: duplicate link name {ls.name!r}")
-        bodies.append(_body(ls, pts, names, L, f"links[{k}]"))
-    # attached points ride on the body through their frame points
-    on_body = {p for b in bodies for p in b.points}
-    riders: dict[int, list[int]] = {}  # host body -> attached points it gains (added once: linear time)
-    for i, (a, c) in attached_frames.items():
-        if i in on_body:
-            continue
-        host = next((n for n, b in enumerate(bodies) if a in b.points and c in b.points), None)
-        if host is None:
-            if not is_rigid([a, c]):
-                raise ModelError(f"{names[i]}: frame points {names[a]}, {names[c]} are not on one rigid link")
-            host = len(bodies)
-            bodies.append(Body(f"{names[a]}{names[c]}", (a, c), declared=False))
-        riders.setdefault(host, []).append(i)
-    for host, extra in riders.items():
-        bodies[host] = bodies[host].with_points(extra)
-    # bars implied by dyads, the crank and sliders that no listed link covers
-    for pair in sorted(rigid, key=lambda s: sorted(s)):
-        a, b = sorted(pair)
-        if a in ground and b in ground:
-            continue
-        if not any(a in body.points and b in body.points for body in bodies):
-            bodies.append(Body(f"{names[a]}{names[b]}", (a, b), declared=False))
-    params = np.array(values)
-    params.flags.writeable = False
-    return Linkage(
-        name=spec.name,
-        names=tuple(names),
-        ground=ground,
-        steps=tuple(steps),
-        params=params,
-        parameter_names=tuple(pnames),
-        foot=foot,
-        bodies=tuple(bodies),
-        phase=spec.crank.phase * A,
-        sense=-1.0 if spec.crank.sense == "cw" else 1.0,
-        gravity=(float(spec.gravity[0]), float(spec.gravity[1])),  # always m/s^2
-        description=spec.description,
-        source=source,
-    )
 
 
 def _body(ls: LinkSpec, pts: list[int], names: list[str], L: float, key: str) -> Body:
