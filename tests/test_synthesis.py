@@ -224,7 +224,7 @@ def test_mm_and_m_give_the_same_design():
     assert b.error == pytest.approx(1e6 * a.error, rel=1e-6)
 
 
-def test_evaluations_count_every_design(monkeypatch):
+def test_evaluations_count_every_design():
     seen = {"n": 0}
     orig_eval, orig_foot = synth_path.evaluate, synth_path.foot_at
 
@@ -236,14 +236,13 @@ def test_evaluations_count_every_design(monkeypatch):
         seen["n"] += len(np.atleast_2d(X))
         return orig_foot(pb, X, th)
 
-    monkeypatch.setattr(synth_path, "evaluate", counted_eval)
-    monkeypatch.setattr(synth_path, "foot_at", counted_foot)
     fb = leglab.load("fourbar")
     th = np.radians(np.arange(0.0, 360.0, 60.0))
     pts = leglab.linkage.assemble(fb, th).point("P")
     for budget, timing in ((200, None), (1000, None), (1000, th)):  # timed: the foot offsets solved in closed form
         seen["n"] = 0
-        res = synthesize_path(_perturbed(fb, FB_VARY), pts, vary=FB_VARY, timing=timing, budget=budget, seed=1)
+        res = synthesize_path(_perturbed(fb, FB_VARY), pts, vary=FB_VARY, timing=timing, budget=budget, seed=1,
+                              evaluate=counted_eval, foot_at=counted_foot)
         assert res.evaluations == seen["n"] <= budget
         ev = [e for e, _ in res.history]
         assert ev == sorted(ev) and ev[-1] <= budget
@@ -257,12 +256,11 @@ def test_evaluations_count_every_design(monkeypatch):
         seen["n"] += len(np.atleast_2d(x))
         return orig_m(ev, x)
 
-    monkeypatch.setattr(synth_metrics, "evaluate", counted_m)
     h = leglab.load("hoeken")
     for method in ("de", "nsga2"):
         seen["n"] = 0
         res = optimize(h, vary={"P.u": (0.08, 0.11), "BC": (0.047, 0.053)}, targets={"stroke": "max", "step_height": 0.02},
-                       method=method, budget=300, seed=0)
+                       method=method, budget=300, seed=0, evaluate=counted_m)
         assert res.evaluations == seen["n"] <= 300, method
 
 

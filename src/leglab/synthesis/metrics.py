@@ -12,7 +12,7 @@ stays within a multiple of the starting design's.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -198,6 +198,11 @@ class GaitProblem:
         return np.where(v > 0, 1.0 + v / (1.0 + v), feas), total, bad
 
 
+def evaluate(ev: _Evaluator, x: Array) -> dict[str, Array]:
+    """Metrics of the designs ``x`` ``(B, D)``: every design passed here is one evaluation."""
+    return ev(x)
+
+
 def optimize(
     model: Linkage | Walker,
     *,
@@ -214,6 +219,7 @@ def optimize(
     load: float = 2.0,
     polish: bool = True,
     callback: Any = None,
+    evaluate: Callable[[_Evaluator, Array], dict[str, Array]] = evaluate,
 ) -> SynthesisResult:
     """Optimise the dimensions in ``vary`` for the ``targets``.
 
@@ -244,6 +250,9 @@ def optimize(
         Threads of the compiled linkage kernel (candidates are evaluated in one batch).
     callback
         ``callback(evaluations, best_score)`` after every batch; return True to stop.
+    evaluate
+        The design evaluation every search step calls (:func:`evaluate`); every design passed
+        to it counts against the budget. Replaced only to observe it (a test counts them).
     """
     machine = model if isinstance(model, Walker) else None
     if machine is not None:
@@ -265,10 +274,8 @@ def optimize(
     sense = machine.rig_leg(0).sense if machine is not None else model.sense  # the crank's running direction
     ev = _Evaluator(model, idx, samples, stance, sense * 2 * np.pi * speed_rpm / 60.0, load,
                     any(k.startswith("torque") for k, _, _ in tg), machine)
-    from . import metrics as _self
-
     x0 = model.params[idx]
-    start = {k: float(v[0]) for k, v in _self.evaluate(ev, x0[None, :]).items()}
+    start = {k: float(v[0]) for k, v in evaluate(ev, x0[None, :]).items()}
     if not start["ok"]:
         raise ModelError(f"{model.name}: the starting design cannot turn a full revolution")
     min_ta = float(cons.get("min_transmission_angle", min(np.radians(30.0), start["min_transmission_angle"])))
@@ -281,7 +288,7 @@ def optimize(
 
     def f(U: Array) -> Array:
         x = pb.x_of(U)
-        m = _self.evaluate(pb.ev, x)
+        m = evaluate(pb.ev, x)
         sc, _, bad = pb.score(x, m)
         for k in fails:
             fails[k] += int(bad[k].sum())
@@ -305,16 +312,11 @@ def optimize(
         if method == "de":
             u_best = _search_de(pb, bud, np.random.default_rng(seed), u0, polish)
         else:
-            u_best, front = _search_nsga2(pb, bud, seed)
+            u_best, front = _search_nsga2(pb, bud, seed, evaluate)
         bud.limit += 1
     finally:
         numba.set_num_threads(threads_before)
-    return _report(pb, model, vary, bud, u_best, front, start, fails, stats["feasible"], method)
-
-
-def evaluate(ev: _Evaluator, x: Array) -> dict[str, Array]:
-    """Metrics of the designs ``x`` ``(B, D)``: every design passed here is one evaluation."""
-    return ev(x)
+    return _report(pb, model, vary, bud, u_best, front, start, fails, stats["feasible"], method, evaluate)
 
 
 def _search_de(pb: GaitProblem, bud: Budget, rng: np.random.Generator, u0: Array, polish: bool) -> Array:
@@ -352,17 +354,16 @@ def _simplex(u: Array, h: float) -> Array:
     return np.where(S > 1.0, u - h, S)
 
 
-def _search_nsga2(pb: GaitProblem, bud: Budget, seed: int | None) -> tuple[Array, Any]:
-    """NSGA-II (pymoo) over every target; returns the compromise design and the front
-    (unit-cube designs and their objective rows)."""
+def _search_nsga2(pb: GaitProblem, bud: Budget, seed: int | None,
+                  evaluate: Callable[[_Evaluator, Array], dict[str, Array]]) -> tuple[Array, Any]:
+    """NSGA-II (pymoo) over every target, each design through ``evaluate``; returns the
+    compromise design and the front (unit-cube designs and their objective rows)."""
     try:
         from pymoo.algorithms.moo.nsga2 import NSGA2
         from pymoo.core.problem import Problem
         from pymoo.optimize import minimize as moo_minimize
     except ImportError as exc:
         raise missing("synth", "NSGA-II search", exc) from None
-
-    from . import metrics as _self
 
     D = len(pb.lo)
     n_obj = sum(1 for _, mode, _ in pb.targets if mode in ("=", "min", "max"))
@@ -406,7 +407,7 @@ def _search_nsga2(pb: GaitProblem, bud: Budget, seed: int | None) -> tuple[Array
                 holder: dict[str, Any] = {}
 
                 def f(Uc: Array) -> Array:
-                    m = _self.evaluate(pb.ev, pb.x_of(Uc))
+                    m = evaluate(pb.ev, pb.x_of(Uc))
                     holder["m"] = m
                     return pb.score(pb.x_of(Uc), m)[0]
 
@@ -457,13 +458,12 @@ def _pareto_mask(F: Array) -> NDArray[np.bool_]:
 
 
 def _report(pb: GaitProblem, model: Linkage, vary: Mapping[str, Any], bud: Budget, u_best: Array, front: Any,
-            start: dict[str, float], fails: dict[str, int], feasible: int, method: str) -> SynthesisResult:
-    """The result: the design's metrics (one more evaluation), the front as a table."""
+            start: dict[str, float], fails: dict[str, int], feasible: int, method: str,
+            evaluate: Callable[[_Evaluator, Array], dict[str, Array]]) -> SynthesisResult:
+    """The result: the design's metrics (one more evaluation, through ``evaluate``), the front as a table."""
     x_best = pb.x_of(u_best[None, :])
     bud.evaluations += 1
-    from . import metrics as _self
-
-    final = _self.evaluate(pb.ev, x_best)
+    final = evaluate(pb.ev, x_best)
     sc, total, _ = pb.score(x_best, final)
     if sc[0] >= 1.0:
         worst = max(fails, key=lambda k: fails[k])

@@ -22,7 +22,7 @@ whole mechanism, m). The model stays frozen; the result is a new linkage.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -505,6 +505,8 @@ def synthesize_path(
     sense: int = 0,
     tolerance: float | None = None,
     start: Mapping[str, float] | None = None,
+    evaluate: Callable[[PathProblem, Array], Evaluation] = evaluate,
+    foot_at: Callable[[PathProblem, Array, Array], tuple[Array, Array, Array]] = foot_at,
 ) -> PathResult:
     """The design whose foot passes the ordered ``points`` ``(K, 2)`` (m), at the crank angles
     ``timing`` ``(K,)`` (rad) when given, with the least sum of squared distances.
@@ -525,6 +527,10 @@ def synthesize_path(
     start
         An initial design (variable -> value) put in the first population; the model's own
         values (within the bounds) by default.
+    evaluate, foot_at
+        The design evaluations the search calls (:func:`evaluate`: designs ``(B, D)`` over the
+        whole cycle; :func:`foot_at`: the foot at given crank angles); every design passed to
+        either counts against the budget. Replaced only to observe them (a test counts them).
 
     Raises
     ------
@@ -536,9 +542,6 @@ def synthesize_path(
         raise ModelError(f"budget: at least 100 evaluations, got {budget}")
     K, D = len(pb.targets), pb.dim
     fails: dict[int, int] = {}
-    # the module's evaluate is looked up at call time, so a wrapper (a test's counter) sees every design
-    from . import path as _self
-
     # with timing, the variables the foot is affine in (frame shift, foot offsets) are solved for
     # each design in closed form (least squares within their bounds): the search is over the rest.
     # (Without timing, the same at each design's matched angles was tried: worse on the benchmark.)
@@ -551,7 +554,7 @@ def synthesize_path(
             X = project(pb, X, np.broadcast_to(pb.timing, (len(X), K)))
             U = np.clip(pb.u_of(X), 0.0, 1.0)
             X = pb.x_of(U)
-        ev = _self.evaluate(pb, X)
+        ev = evaluate(pb, X)
         for k in ev.failing[ev.failing >= 0]:
             fails[int(k)] = fails.get(int(k), 0) + 1
         return (objective(pb, ev), U) if repair else objective(pb, ev)
@@ -571,7 +574,7 @@ def synthesize_path(
         if fu >= 1.0 or bud.remaining < 3:
             return None  # no feasible design in this run
         count(1)
-        ev = _self.evaluate(pb, pb.x_of(u[None, :]))
+        ev = evaluate(pb, pb.x_of(u[None, :]))
         theta0, sg = ev.theta[0], float(ev.sense[0])
         timed = pb.timing is not None
         timing = np.zeros(K) if pb.timing is None else pb.timing
@@ -579,7 +582,7 @@ def synthesize_path(
         def residuals(Z: Array) -> Array:
             X = pb.x_of(Z[:, :D])
             th = np.broadcast_to(timing, (len(Z), K)) if timed else Z[:, D:]
-            foot, worst, _ = _self.foot_at(pb, X, th)
+            foot, worst, _ = foot_at(pb, X, th)
             r = (foot - pb.targets).reshape(len(Z), -1) / np.sqrt(K * pb.spread2)
             return np.concatenate([r, 10.0 * worst], axis=-1)
 
@@ -597,7 +600,7 @@ def synthesize_path(
             th = timing if timed else z[D:] % TWO_PI
             if timed or _ordered(th, sg):
                 count(1)
-                err = float(np.sum((_self.foot_at(pb, pb.x_of(uz[None, :]), np.asarray(th)[None, :])[0][0] - pb.targets) ** 2))
+                err = float(np.sum((foot_at(pb, pb.x_of(uz[None, :]), np.asarray(th)[None, :])[0][0] - pb.targets) ** 2))
                 e = err / (K * pb.spread2)
                 val = e / (1 + e)
                 if val < lsq_best["f"]:
@@ -627,14 +630,14 @@ def synthesize_path(
     else:
         u = res.u
         count(1)
-        ev = _self.evaluate(pb, pb.x_of(u[None, :]))
+        ev = evaluate(pb, pb.x_of(u[None, :]))
         theta, sg = ev.theta[0], float(ev.sense[0])
     x = pb.x_of(u[None, :])[0]
     if pb.timing is None and bud.remaining > K + 3:  # the matched angles to the last digit, the design held
         X1 = x[None, :]
 
         def res_theta(Z: Array) -> Array:
-            foot, _, _ = _self.foot_at(pb, np.repeat(X1, len(Z), axis=0), Z)
+            foot, _, _ = foot_at(pb, np.repeat(X1, len(Z), axis=0), Z)
             return (foot - pb.targets).reshape(len(Z), -1)
 
         count(1)
