@@ -1,4 +1,7 @@
-"""What every command shares: the Typer app, the consoles, argument parsing and lazy module access."""
+"""What every command shares: the Typer app, the consoles, argument parsing and the checks of a
+model's kind. Commands import the library inside their bodies (plain imports, so mypy checks
+every call), so that ``leglab --help`` and the light commands start without numba, SciPy,
+pydantic or MuJoCo."""
 
 from __future__ import annotations
 
@@ -16,37 +19,10 @@ from ..errors import ModelError
 if TYPE_CHECKING:  # NumPy loads with the commands that need it: `leglab --help` stays light
     import numpy as np
 
+    from ..chain import SerialChain
+    from ..linkage import Linkage
+    from ..walker import Walker
 
-def _ch() -> Any:
-    """Modules loaded on first use, so that ``leglab --help`` and the light commands start
-    without numba, SciPy, pydantic or MuJoCo."""
-    from .. import chain
-
-    return chain
-
-
-def _io() -> Any:
-    from .. import io
-
-    return io
-
-
-def _lk() -> Any:
-    from .. import linkage
-
-    return linkage
-
-
-def _fourbar() -> Any:
-    from ..linkage import fourbar
-
-    return fourbar
-
-
-def _gait() -> Any:
-    from ..linkage import gait
-
-    return gait
 
 app = typer.Typer(
     name="leglab",
@@ -145,8 +121,10 @@ def _joint_values(model: Any, text: str, deg: bool, option: str = "--q") -> np.n
     return q
 
 
-def _serial(model: Any, command: str) -> Any:
-    if not isinstance(model, _ch().SerialChain):
+def _serial(model: Any, command: str) -> SerialChain:
+    from ..chain import SerialChain
+
+    if not isinstance(model, SerialChain):
         raise ModelError(f"{model.name}: '{command}' needs a serial chain (kind: serial)")
     return model
 
@@ -167,13 +145,15 @@ def _matrix_table(M: np.ndarray, title: str, rows: list[str] | None = None) -> T
     return t
 
 
-def _linkage(model: Any, command: str) -> Any:
-    if not isinstance(model, _lk().Linkage):
+def _linkage(model: Any, command: str) -> Linkage:
+    from ..linkage import Linkage
+
+    if not isinstance(model, Linkage):
         raise ModelError(f"{model.name}: '{command}' needs a closed linkage (kind: linkage)")
     return model
 
 
-def _walker(model: Any, command: str) -> Any:
+def _walker(model: Any, command: str) -> Walker:
     from ..walker import Walker
 
     if not isinstance(model, Walker):

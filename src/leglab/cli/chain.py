@@ -12,9 +12,7 @@ from ._common import (
     DegOpt,
     JsonOpt,
     ModelArg,
-    _ch,
     _dump,
-    _io,
     _joint_values,
     _matrix_table,
     _numbers,
@@ -33,8 +31,11 @@ def fk(
     json_out: JsonOpt = False,
 ) -> None:
     """Forward kinematics: the tool pose T_world_tool."""
-    m = _serial(_io().load(model), "fk")
-    T = _ch().forward_kinematics(m, _joint_values(m, q, deg))
+    from ..chain import forward_kinematics
+    from ..io import load
+
+    m = _serial(load(model), "fk")
+    T = forward_kinematics(m, _joint_values(m, q, deg))
     if json_out:
         _dump({"T_world_tool": T, "position": T[:3, 3]})
         return
@@ -50,8 +51,12 @@ def jacobian(
 ) -> None:
     """Geometric Jacobian of the tool origin (world axes, rows vx vy vz wx wy wz)."""
     import numpy as np
-    m = _serial(_io().load(model), "jacobian")
-    J = _ch().jacobian(m, _joint_values(m, q, deg))
+
+    from ..chain import jacobian
+    from ..io import load
+
+    m = _serial(load(model), "jacobian")
+    J = jacobian(m, _joint_values(m, q, deg))
     rank = int(np.linalg.matrix_rank(J, tol=1e-9))
     if json_out:
         _dump({"J": J, "rank": rank})
@@ -71,7 +76,11 @@ def ik(
 ) -> None:
     """Inverse kinematics for one position (--target) or pose (--pose)."""
     import numpy as np
-    m = _serial(_io().load(model), "ik")
+
+    from ..chain import inverse_kinematics
+    from ..io import load
+
+    m = _serial(load(model), "ik")
     if (target is None) == (pose is None):
         raise ModelError("ik: give exactly one of --target x,y,z or --pose with 16 numbers")
     tgt = _numbers(target, "--target", 3) if target is not None else _numbers(pose or "", "--pose", 16).reshape(4, 4)
@@ -81,7 +90,7 @@ def ik(
             raise ModelError(f"--mask: six values, each 0 or 1, got {mask!r}")
         msk = msk.astype(bool)
     guess = None if q0 is None else _joint_values(m, q0, deg, "--q0")
-    res = _ch().inverse_kinematics(m, tgt, q0=guess, mask=msk)
+    res = inverse_kinematics(m, tgt, q0=guess, mask=msk)
     qs = np.where(m.prismatic, res.q, np.rad2deg(res.q)) if deg else res.q
     data = {
         "q": qs,
@@ -113,16 +122,19 @@ def dynamics(
     json_out: JsonOpt = False,
 ) -> None:
     """Inverse dynamics: tau = M qdd + C qd + G (+ friction), with M, C and G."""
-    m = _serial(_io().load(model), "dynamics")
+    from ..chain import coriolis_matrix, gravity_torque, inverse_dynamics, mass_matrix
+    from ..io import load
+
+    m = _serial(load(model), "dynamics")
     zero = ",".join(["0"] * m.n)
     qv = _joint_values(m, q, deg)
     qdv = _joint_values(m, qd or zero, deg, "--qd")
     qddv = _joint_values(m, qdd or zero, deg, "--qdd")
     data = {
-        "tau": _ch().inverse_dynamics(m, qv, qdv, qddv),
-        "M": _ch().mass_matrix(m, qv),
-        "C": _ch().coriolis_matrix(m, qv, qdv),
-        "G": _ch().gravity_torque(m, qv),
+        "tau": inverse_dynamics(m, qv, qdv, qddv),
+        "M": mass_matrix(m, qv),
+        "C": coriolis_matrix(m, qv, qdv),
+        "G": gravity_torque(m, qv),
     }
     if json_out:
         _dump(data)
@@ -144,9 +156,10 @@ def derive(
     import time
 
     from ..chain.symbolic import lagrange
+    from ..io import load
     from ..safefile import atomic_write
 
-    m = _serial(_io().load(model), "derive")
+    m = _serial(load(model), "derive")
     t0 = time.perf_counter()
     eq = lagrange(m)
     dt = time.perf_counter() - t0
@@ -166,22 +179,26 @@ def derive(
 def demo() -> None:
     """A worked example of the serial-chain tools: the Puma 560 and the paper's leg chain."""
     import numpy as np
+
+    from ..chain import forward_kinematics, inverse_kinematics, jacobian
+    from ..io import load
+
     cases = (
         ("puma560", [0.0, np.pi / 4, np.pi, 0.0, np.pi / 4, 0.0], [0.3, 0.5, -2.0, 0.4, 0.6, 0.2], None),
         ("paper_leg_dh", [-1.2, -0.3, 0.4, 0.2, 0.1, 0.0], [-1.0, -0.5, 0.6, 0.1, -0.2, 0.02],
          [True, True, True, False, False, False]),
     )
     for name, q, q_goal, mask in cases:
-        m = _io().load(name)
+        m = load(name)
         mob = mobility_of(m)
         out.rule(f"{m.name}: {m.n} joints, mobility {mob.mobility}")
         out.print(mob.formula)
-        out.print(_matrix_table(_ch().forward_kinematics(m, q), f"T_world_tool at q = {np.round(q, 4).tolist()}"))
-        J = _ch().jacobian(m, q)
+        out.print(_matrix_table(forward_kinematics(m, q), f"T_world_tool at q = {np.round(q, 4).tolist()}"))
+        J = jacobian(m, q)
         rank = int(np.linalg.matrix_rank(J, tol=1e-9))
         out.print(_matrix_table(J, f"Jacobian (rank {rank})", ["vx", "vy", "vz", "wx", "wy", "wz"]))
-        goal = _ch().forward_kinematics(m, q_goal)
-        res = _ch().inverse_kinematics(m, goal if mask is None else goal[:3, 3], mask=mask)
+        goal = forward_kinematics(m, q_goal)
+        res = inverse_kinematics(m, goal if mask is None else goal[:3, 3], mask=mask)
         task = "pose" if mask is None else "foot position"
         out.print(
             f"IK to the {task} at q = {q_goal}: converged={bool(res.converged)} after "

@@ -10,9 +10,6 @@ import typer
 from ..errors import ModelError
 from ._common import (
     ModelArg,
-    _ch,
-    _io,
-    _lk,
     app,
     out,
 )
@@ -93,7 +90,12 @@ def export(
     elif legs is not None:
         raise ModelError("--legs: only for a cut sheet (dxf or svg without --foot-path)")
     check_file_target(output)
-    m = _io().load(model)
+
+    from ..chain import SerialChain
+    from ..io import load
+    from ..linkage import Linkage
+
+    m = load(model)
     if kind == "csv" or foot_path:
         from ..export import footpath
 
@@ -112,13 +114,13 @@ def export(
         from ..export.mjcf import write_mjcf
 
         write_mjcf(m, output)
-        what = "a serial chain" if isinstance(m, _ch().SerialChain) else (
-            "a linkage on a fixed hip, loops closed by equality constraints" if isinstance(m, _lk().Linkage) else "a walker")
+        what = "a serial chain" if isinstance(m, SerialChain) else (
+            "a linkage on a fixed hip, loops closed by equality constraints" if isinstance(m, Linkage) else "a walker")
         out.print(f"wrote {output} (MJCF: {what})", highlight=False)
         return
     from ..export.urdf import write_urdf
 
-    if not isinstance(m, _ch().SerialChain):
+    if not isinstance(m, SerialChain):
         raise ModelError(f"{m.name}: URDF export is for serial chains (a linkage's loops do not fit URDF's tree; use mjcf)")
     write_urdf(m, output)
     out.print(f"wrote {output} (URDF: {m.n} joints, {m.n + 1} links)")

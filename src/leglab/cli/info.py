@@ -10,11 +10,7 @@ from ..mobility import of as mobility_of
 from ._common import (
     JsonOpt,
     ModelArg,
-    _ch,
     _dump,
-    _fourbar,
-    _io,
-    _lk,
     _serial,
     app,
     out,
@@ -24,9 +20,11 @@ from ._common import (
 @app.command()
 def mechanisms(json_out: JsonOpt = False) -> None:
     """List the built-in models (the zoo)."""
+    from ..io import list_models, load
+
     rows = []
-    for name in _io().list_models():
-        m = _io().load(name)
+    for name in list_models():
+        m = load(name)
         rows.append({"name": name, "kind": type(m).__name__, "description": _description(name)})
     if json_out:
         _dump(rows)
@@ -38,7 +36,9 @@ def mechanisms(json_out: JsonOpt = False) -> None:
 
 
 def _description(name: str) -> str:
-    for line in _io().zoo_path(name).read_text(encoding="utf-8").splitlines():
+    from ..io import zoo_path
+
+    for line in zoo_path(name).read_text(encoding="utf-8").splitlines():
         if line.startswith("description:"):
             return line.split(":", 1)[1].strip().strip('"')
     return ""
@@ -47,7 +47,9 @@ def _description(name: str) -> str:
 @app.command()
 def dof(model: ModelArg, json_out: JsonOpt = False) -> None:
     """Mobility (Gruebler-Kutzbach) of a mechanism."""
-    m = _io().load(model)
+    from ..io import load
+
+    m = load(model)
     mob = mobility_of(m)
     if json_out:
         _dump(mob.__dict__)
@@ -60,10 +62,13 @@ def show(model: ModelArg, json_out: JsonOpt = False) -> None:
     """Describe a mechanism: DH table (chains) or points, dimensions and loops (linkages)."""
     import numpy as np
 
+    from ..chain import joint_origins
+    from ..io import load
+    from ..linkage import Linkage
     from ..walker import Walker
 
-    loaded = _io().load(model)
-    if isinstance(loaded, _lk().Linkage):
+    loaded = load(model)
+    if isinstance(loaded, Linkage):
         _show_linkage(loaded, json_out)
         return
     if isinstance(loaded, Walker):
@@ -83,7 +88,7 @@ def show(model: ModelArg, json_out: JsonOpt = False) -> None:
             r.update(a=m.a[i], alpha=m.alpha[i], d=m.d[i], theta=m.theta[i])
         title = f"{m.name} ({m.convention.value} DH; m, rad, kg)"
     else:  # a chain placed joint by joint (from a URDF): each joint's origin, URDF-style
-        xyz, rpy = _ch().joint_origins(m)
+        xyz, rpy = joint_origins(m)
         cols = ("xyz", "rpy")
         for i, r in enumerate(rows):
             r.update(xyz=(xyz[i] + 0.0).tolist(), rpy=(rpy[i] + 0.0).tolist())  # no -0
@@ -143,6 +148,9 @@ def _show_walker(w: Any, json_out: bool) -> None:
 
 def _show_linkage(m: Any, json_out: bool) -> None:
     import numpy as np
+
+    from ..linkage.fourbar import grashof, toggle_positions, transmission_angles
+
     mob = mobility_of(m)
     loops = []
     crank = m.crank
@@ -154,10 +162,10 @@ def _show_linkage(m: Any, json_out: bool) -> None:
             # the ground link from the pivots' coordinates (the linkage need not assemble at 0)
             g = float(np.hypot(m.param(f"{m.names[B]}.x") - m.param(f"{m.names[O]}.x"),
                                m.param(f"{m.names[B]}.y") - m.param(f"{m.names[O]}.y")))
-            gr = _fourbar().grashof(r, c, k, g)
+            gr = grashof(r, c, k, g)
             loops.append({"loop": f"{m.names[O]}-{m.names[A]}-{m.names[s.point]}-{m.names[B]}", "kind": gr.kind,
                           "crank_can_rotate": gr.crank_can_rotate})
-    ta = [t.__dict__ for t in _fourbar().transmission_angles(m)]
+    ta = [t.__dict__ for t in transmission_angles(m)]
     data: dict[str, Any] = {
         "name": m.name,
         "points": list(m.names),
@@ -168,7 +176,7 @@ def _show_linkage(m: Any, json_out: bool) -> None:
         "mobility": mob.mobility,
         "four_bar_loops": loops,
         "transmission_angles": ta,
-        "toggle_positions": _fourbar().toggle_positions(m),
+        "toggle_positions": toggle_positions(m),
     }
     if json_out:
         _dump(data)

@@ -12,13 +12,9 @@ from ._common import (
     DegOpt,
     JsonOpt,
     ModelArg,
-    _ch,
     _dump,
-    _gait,
-    _io,
     _joint_values,
     _linkage,
-    _lk,
     app,
     out,
 )
@@ -32,12 +28,16 @@ def path(
 ) -> None:
     """Foot path over one crank revolution (positions, and velocity at 1 rad/s)."""
     import numpy as np
-    m = _linkage(_io().load(model), "path")
+
+    from ..io import load
+    from ..linkage import check_full_rotation, kinematics
+
+    m = _linkage(load(model), "path")
     if steps < 2:
         raise ModelError(f"--steps: expected at least 2, got {steps}")
-    _lk().check_full_rotation(m)
+    check_full_rotation(m)
     th = np.linspace(0, 2 * np.pi, steps, endpoint=False)
-    kin = _lk().kinematics(m, th, 1.0)
+    kin = kinematics(m, th, 1.0)
     xy, v, _ = kin.point(m.names[m.foot])
     if json_out:
         _dump({"crank_angle_rad": th, "foot": m.names[m.foot], "xy_m": xy, "dp_dtheta_m_per_rad": v,
@@ -68,16 +68,21 @@ def gait(
 
         plot.check_figure_path(plot_to)
         check_file_target(plot_to)
-    m = _linkage(_io().load(model), "gait")
-    _lk().check_full_rotation(m)
+
+    from ..io import load
+    from ..linkage import assemble, check_full_rotation
+    from ..linkage.gait import gait_metrics, stance_mask
+
+    m = _linkage(load(model), "gait")
+    check_full_rotation(m)
     if stance not in ("band", "arc"):
         raise ModelError(f"--stance: expected 'band' or 'arc', got {stance!r}")
-    g = _gait().gait_metrics(m, stance=stance, band=band)
+    g = gait_metrics(m, stance="band" if stance == "band" else "arc", band=band)
     d = g.as_dict()
     if plot_to is not None:
         th = np.linspace(0, 2 * np.pi, 720, endpoint=False)
-        foot = _lk().assemble(m, th).point(m.names[m.foot])
-        mask, _ = _gait().stance_mask(foot[:, 0], foot[:, 1], stance, band)
+        foot = assemble(m, th).point(m.names[m.foot])
+        mask, _ = stance_mask(foot[:, 0], foot[:, 1], stance, band)
         ax = plot.foot_path(foot, mask, title=f"{m.name}: foot path, stance = {g.stance}")
         plot.save_figure(ax.figure, plot_to)
     if json_out:  # every number says its unit in its key, SI
@@ -94,7 +99,7 @@ def gait(
         if k in ("stance", "ok"):
             continue
         u = units.get(k, "mm")
-        x = float(v)
+        x = float(np.asarray(v))  # a float per metric (as_dict's values are typed object)
         val = np.degrees(x) if u == "deg" else (1000 * x if u.startswith("mm") else x)
         t.add_row(k, f"{val:.4g} {u}".strip())
     out.print(t)
@@ -120,8 +125,13 @@ def draw(
     if not np.isfinite(angle):
         raise ModelError(f"--angle: expected a finite angle in degrees, got {angle}")
     check_file_target(output)
-    loaded = _io().load(model)
-    if isinstance(loaded, _ch().SerialChain):
+
+    from ..chain import SerialChain
+    from ..io import load
+    from ..linkage import assemble, lock_ranges
+
+    loaded = load(model)
+    if isinstance(loaded, SerialChain):
         qv = _joint_values(loaded, q or ",".join(["0"] * loaded.n), deg)
         ax = plot.draw_chain(loaded, qv, title=f"{loaded.name} at q = [{', '.join(f'{v:.3g}' for v in qv)}]")
         plot.save_figure(ax.figure, output)
@@ -130,12 +140,12 @@ def draw(
     if q is not None:
         raise ModelError(f"{loaded.name}: --q is for serial chains; a linkage is drawn at --angle")
     m = _linkage(loaded, "draw")
-    asm = _lk().assemble(m, np.radians(angle))
+    asm = assemble(m, np.radians(angle))
     if not bool(asm.ok[0]):  # a linkage that locks elsewhere is still drawn where it assembles
-        ranges = "; ".join(f"{n} {np.degrees(a):.1f} to {np.degrees(b):.1f} deg" for n, a, b in _lk().lock_ranges(m))
+        ranges = "; ".join(f"{n} {np.degrees(a):.1f} to {np.degrees(b):.1f} deg" for n, a, b in lock_ranges(m))
         raise ModelError(f"{m.name}: does not assemble at crank {angle:g} deg (locked: {ranges})")
     th = np.linspace(0, 2 * np.pi, 360, endpoint=False)
-    foot = _lk().assemble(m, th).point(m.names[m.foot])  # NaN where it locks: the path is drawn where it exists
+    foot = assemble(m, th).point(m.names[m.foot])  # NaN where it locks: the path is drawn where it exists
     ax = plot.draw_linkage(m, asm.xy[0], path=foot, title=f"{m.name} at crank {angle:g} deg")
     plot.save_figure(ax.figure, output)
     out.print(f"wrote {output}")
@@ -165,8 +175,13 @@ def animate(
     if not 1 <= fps <= 120:
         raise ModelError(f"--fps: expected 1 to 120, got {fps}")
     check_file_target(output)
-    loaded = _io().load(model)
-    if isinstance(loaded, _ch().SerialChain):
+
+    from ..chain import SerialChain
+    from ..io import load
+    from ..linkage import assemble, check_full_rotation
+
+    loaded = load(model)
+    if isinstance(loaded, SerialChain):
         if to is None:
             raise ModelError(f"{loaded.name}: give the end of the motion with --to (joint values; --q is the start)")
         zero = ",".join(["0"] * loaded.n)
@@ -178,8 +193,8 @@ def animate(
     if q is not None or to is not None:
         raise ModelError(f"{loaded.name}: --q and --to are for serial chains; a linkage turns its crank once")
     m = _linkage(loaded, "animate")
-    _lk().check_full_rotation(m)
+    check_full_rotation(m)
     th = np.mod(m.sense * np.linspace(0, 2 * np.pi, frames, endpoint=False), 2 * np.pi)  # the way the crank turns
-    asm = _lk().assemble(m, th)
+    asm = assemble(m, th)
     plot.animate_linkage(m, asm.xy, output, fps=fps, angles=th)
     out.print(f"wrote {output}")

@@ -12,9 +12,7 @@ from ._common import (
     JsonOpt,
     ModelArg,
     _dump,
-    _io,
     _linkage,
-    _lk,
     _numbers,
     _walker,
     app,
@@ -99,7 +97,10 @@ def analyze(
     from ..walker.mujoco import simulate
 
     fmt = _figure_format(figures)
-    w = _walker(_io().load(model), "analyze")
+
+    from ..io import load
+
+    w = _walker(load(model), "analyze")
     target = out_dir or f"out/{w.name}"
     check_folder_target(target, parents=out_dir is None)  # refuse a user's folder before any work
     if not (np.isfinite(seconds) and 0.5 <= seconds <= 600):
@@ -171,9 +172,13 @@ def drag_leg(
     from ..terrain import parse
 
     fmt = _figure_format(figures)
-    m = _linkage(_io().load(model), "drag-leg")
+
+    from ..io import load
+    from ..linkage import check_full_rotation
+
+    m = _linkage(load(model), "drag-leg")
     check_folder_target(out_dir or f"out/{m.name}", parents=out_dir is None)
-    _lk().check_full_rotation(m)
+    check_full_rotation(m)
     if rpm is not None and not (np.isfinite(rpm) and rpm > 0):
         raise ModelError(f"--rpm: the crank speed must be positive, got {rpm}")
     terrains = [(_terrain_key(t.strip()), parse(t.strip(), seed=seed)) for t in terrain.split(",") if t.strip()]
@@ -238,7 +243,10 @@ def walk(
     from ..walker.mujoco import simulate
 
     fmt = _figure_format(figures)
-    w = _walker(_io().load(model), "walk")
+
+    from ..io import load
+
+    w = _walker(load(model), "walk")
     if int(seeds) != seeds or not 1 <= seeds <= 10000:
         raise ModelError(f"--seeds: expected 1 to 10000, got {seeds}")
     mot = _walk_motor(motor, w.motor)

@@ -14,9 +14,7 @@ from ._common import (
     JsonOpt,
     ModelArg,
     _dump,
-    _io,
     _linkage,
-    _lk,
     _quantity,
     _targets,
     _vary,
@@ -132,7 +130,10 @@ def synth(
     if fig_path.resolve() == Path(output).resolve():
         raise ModelError(f"--plot {plot_to}: the figure would replace the design; give another file")
     check_file_target(fig_path)
-    loaded = _io().load(model)
+
+    from ..io import load
+
+    loaded = load(model)
     source, unit = _model_file(model)
     if through is not None:
         m = _linkage(loaded, "synth --through")
@@ -152,6 +153,7 @@ def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, o
 
     from .. import plot
     from ..io import save
+    from ..linkage import assemble
     from ..synthesis import plot_before_after, synthesize_path
 
     pts, timing = _read_points(through, unit)
@@ -164,8 +166,8 @@ def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, o
         f"sum of squared distances {res.error:.4g} m^2", f"sum of squared distances {res.error * k * k:.4g} {unit}^2"))
     path_out = save(model, output, length=unit, like=source)
     th = np.linspace(0, 2 * np.pi, 360, endpoint=False)
-    before = _lk().assemble(m, th).point(m.names[m.foot])
-    after = _lk().assemble(model, th).point(model.names[model.foot])
+    before = assemble(m, th).point(m.names[m.foot])
+    after = assemble(model, th).point(model.names[model.foot])
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -210,6 +212,7 @@ def _synth_gait(machine: Any, m: Any, vary: list[str], target: list[str], constr
 
     from .. import plot
     from ..io import save
+    from ..linkage import assemble
     from ..synthesis import optimize, plot_before_after
     from ..units import DIMENSION_OF
 
@@ -240,7 +243,7 @@ def _synth_gait(machine: Any, m: Any, vary: list[str], target: list[str], constr
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    plot_before_after(_lk().assemble(m, th).point(m.names[m.foot]), _lk().assemble(model, th).point(model.names[model.foot]),
+    plot_before_after(assemble(m, th).point(m.names[m.foot]), assemble(model, th).point(model.names[model.foot]),
                       scale=k, unit=unit, ax=ax)
     plot.save_figure(fig, str(fig_path))
     plt.close(fig)
@@ -340,9 +343,10 @@ def sweep(
     from rich.progress import Progress
 
     from .. import sweep as sw
+    from ..io import load
     from ..walker import Walker
 
-    loaded = _io().load(model)
+    loaded = load(model)
     m = loaded if isinstance(loaded, Walker) else _linkage(loaded, "sweep")
     mets = None if metrics is None else [x.strip() for x in metrics.split(",") if x.strip()]
     t0 = time.perf_counter()

@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 
 from ..errors import ModelError
-from ._common import ModelArg, _ch, _io, app, out
+from ._common import ModelArg, app, out
 
 
 @app.command()
@@ -41,7 +41,11 @@ def view(
         check_file_target(html)
     if save is not None:
         check_file_target(save)
-    m = _io().load(model)
+
+    from ..chain import SerialChain
+    from ..io import load
+
+    m = load(model)
     prof = None
     if isinstance(m, Walker) and terrain.strip().lower() != "flat":
         from ..terrain import parse
@@ -60,7 +64,7 @@ def view(
 
             walk = simulate(m, terrain=prof, seconds=walk_seconds, settle=min(1.0, walk_seconds / 4))
             written = walk_page(walk, html, walker=m, terrain=prof)
-        elif isinstance(m, _ch().SerialChain):
+        elif isinstance(m, SerialChain):
             raise ModelError(f"{m.name}: --html pages are for linkages and walkers; view a chain live without --html")
         else:
             raise ModelError(f"cannot draw a {type(m).__name__}")
