@@ -16,9 +16,11 @@ PYTHONS    ?= 3.11 3.13
 # uv uses the interpreters on this machine and never downloads one; the project venv is .venv
 export UV_PYTHON_DOWNLOADS := never
 export UV_PROJECT_ENVIRONMENT := $(VENV)
-# bytecode is compiled at install, so no run pays for it (also where PYTHONDONTWRITEBYTECODE is set)
-SYNC := $(UV) sync --locked --python $(PYTHON) --quiet --compile-bytecode
-COMPILE_SRC := $(PY) -m compileall -q -j 0 src/leglab
+SYNC := $(UV) sync --locked --python $(PYTHON) --quiet
+# Python writes the bytecode of what a run imports, once, and later runs reuse it (compiling
+# every installed package at install time costs more than it saves): so the recipes below let it
+# write, also where the shell sets PYTHONDONTWRITEBYTECODE
+unexport PYTHONDONTWRITEBYTECODE
 
 .PHONY: demo test lint suite bench lock test-latest clean
 
@@ -30,18 +32,15 @@ $(UV):
 # leglab with every extra (what the README's commands use)
 $(VENV)/.all: pyproject.toml uv.lock | $(UV)
 	$(SYNC) --extra all
-	@$(COMPILE_SRC)
 	@touch $@
 
 # ... plus the dev tools and the test peers (a superset, so `make demo` after it installs nothing)
 $(VENV)/.dev: pyproject.toml uv.lock | $(UV)
 	$(SYNC) --extra dev
-	@$(COMPILE_SRC)
 	@touch $@ $(VENV)/.all
 
 $(VENV)/.bench: pyproject.toml uv.lock | $(UV)
 	$(SYNC) --extra dev --extra bench
-	@$(COMPILE_SRC)
 	@touch $@ $(VENV)/.dev $(VENV)/.all
 
 demo: $(VENV)/.all
