@@ -129,7 +129,7 @@ def main() -> None:
     rows += _fk_jac_rows("Puma general", to_general(puma), pm, fid, q, 3)[::2]
     ur5_file = _ur5_path()
     if ur5_file is not None:
-        from leglab.export.urdf import load_urdf
+        from leglab.io.urdf import load_urdf
 
         ur5 = load_urdf(ur5_file)
         pm5 = pin.buildModelFromUrdf(str(ur5_file))

@@ -10,7 +10,8 @@ import leglab
 from leglab.chain import forward_kinematics, inverse_dynamics, jacobian, mass_matrix, serial_chain
 from leglab.chain.dynamics import friction_torque
 from leglab.errors import LeglabError, ModelError
-from leglab.export.urdf import from_urdf, load_urdf, to_urdf, write_urdf
+from leglab.export.urdf import to_urdf, write_urdf
+from leglab.io.urdf import from_urdf, load_urdf
 
 from .strategies import chains
 

@@ -1,4 +1,5 @@
-"""Mechanism files (YAML, validated by pydantic), one module per kind of file.
+"""Reading mechanisms: YAML files (validated by pydantic), one module per kind of file, and URDF
+(:mod:`.urdf`).
 
 One format serves users and the built-in zoo (``src/leglab/models/*.yaml``). Every error
 names the file, the key path and what was expected, e.g.
@@ -79,8 +80,8 @@ _URDF = re.compile(r"(?P<path>.+\.urdf)(?::(?P<root>[^:]*)(?::(?P<tip>[^:]*))?)?
 
 def _urdf(spec: str) -> Any:
     """``robot.urdf`` or ``robot.urdf:ROOT:TIP`` (either may be left empty): the chain from the
-    root link to the tip link (see :func:`leglab.export.urdf.load_urdf`)."""
-    from ..export.urdf import load_urdf  # yourdfpy and lxml load only for a URDF
+    root link to the tip link (see :func:`leglab.io.urdf.load_urdf`)."""
+    from .urdf import load_urdf  # yourdfpy and lxml load only for a URDF
 
     m = _URDF.fullmatch(spec)
     if m is None:
