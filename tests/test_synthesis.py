@@ -81,7 +81,7 @@ def test_nsga2_front_is_non_dominated_and_true(targets):
     import matplotlib
 
     matplotlib.use("Agg")
-    from leglab.synthesis import plot_front
+    from leglab.plot import plot_front
 
     ax = plot_front(f, "stroke", "stance_straightness_rms")
     assert len(ax.lines[0].get_xdata()) == len(f)

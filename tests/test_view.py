@@ -16,7 +16,7 @@ import leglab
 from leglab.chain import forward_kinematics
 from leglab.errors import LeglabError, ModelError
 from leglab.linkage import assemble_numpy, foot_path
-from leglab.view.scene import convex_hull, linkage_state, rotation_rpy
+from leglab.plot.scene import convex_hull, linkage_state, rotation_rpy
 
 CHROMIUM = os.environ.get("LEGLAB_CHROMIUM", "/usr/bin/chromium")
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -96,7 +96,7 @@ def test_linkage_state_matches_the_numpy_oracle(jansen):
 
 
 def test_locked_design_is_marked_not_broken(jansen):
-    from leglab.view.scene import failing_dyad, lock_message
+    from leglab.plot.scene import failing_dyad, lock_message
 
     p = jansen.params.copy()
     p[jansen.param_index("AC")] = 0.030
@@ -208,7 +208,7 @@ def walk():
 
 
 def test_walk_frames_put_the_feet_where_mujoco_had_them(walk):
-    from leglab.view.scene import walk_frames
+    from leglab.plot.scene import walk_frames
 
     w, r = walk
     fr = walk_frames(w, r)
@@ -246,13 +246,14 @@ def test_walk_viewer_and_page(walk, tmp_path):
             np.testing.assert_allclose((arrows[:, 1] - arrows[:, 0])[:, [0, 2]] / v.force_scale, F, rtol=1e-4, atol=1e-4)
     finally:
         v.stop()
-    from leglab.view.figures import walk_side_view
+    from leglab.plot.interactive import walk_side_view
+    from leglab.view.pages import walk_page
 
     fig = walk_side_view(r, frames=10)  # without the walker: lines from the body to the feet
     assert len(fig.frames) == 10
     last = fig.frames[-1].data[1]
     np.testing.assert_allclose(np.asarray(last.x, float), 1000 * r.feet["x"][-1])
-    out = r.to_html(str(tmp_path / "walk.html"), walker=w)
+    out = walk_page(r, str(tmp_path / "walk.html"), walker=w)
     text = Path(out).read_text()
     assert "<script src=" not in text and text.count("Plotly.newPlot") == 2
 

@@ -152,7 +152,8 @@ def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, o
 
     from .. import plot
     from ..io import save
-    from ..synthesis import plot_before_after, synthesize_path
+    from ..plot import plot_before_after
+    from ..synthesis import synthesize_path
 
     pts, timing = _read_points(through, unit)
     bounds = _vary(vary, angles=("phase", "rotation"))
@@ -210,7 +211,8 @@ def _synth_gait(machine: Any, m: Any, vary: list[str], target: list[str], constr
 
     from .. import plot
     from ..io import save
-    from ..synthesis import optimize, plot_before_after
+    from ..plot import plot_before_after
+    from ..synthesis import optimize
     from ..units import DIMENSION_OF
 
     bounds = _vary(vary)

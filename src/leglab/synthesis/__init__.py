@@ -7,12 +7,35 @@
 - :mod:`.search`: the search itself (a hard evaluation budget, batched differential evolution
   with restarts, a least-squares stage), shared by both;
 - :mod:`.classic`: Freudenstein's function generation and geometric scaling.
+
+The figures of synthesis results are in :mod:`leglab.plot.synthesis` (``leglab.synthesis.plot_front``
+and ``plot_before_after`` still work for one release, with a :class:`DeprecationWarning`).
 """
 
+from __future__ import annotations
+
+import importlib
+import warnings
+from typing import Any
+
 from .classic import FourBar, coupler_path, freudenstein, scale
-from .figures import plot_before_after, plot_front
 from .metrics import METRICS, SynthesisResult, optimize
 from .path import PathResult, synthesize_path
 
 __all__ = ["SynthesisResult", "optimize", "METRICS", "FourBar", "freudenstein", "coupler_path", "scale", "PathResult",
-           "synthesize_path", "plot_front", "plot_before_after"]
+           "synthesize_path"]
+
+_MOVED_FIGURES = ("plot_front", "plot_before_after")
+
+
+def _moved_figure(name: str, module: str) -> Any:
+    """A figure function moved to :mod:`leglab.plot.synthesis`, with a deprecation warning
+    (loaded only when asked for: synthesis does not import the plotting room)."""
+    if name not in _MOVED_FIGURES:
+        raise AttributeError(f"module {module!r} has no attribute {name!r}")
+    warnings.warn(f"{module}.{name} is deprecated; use leglab.plot.{name}", DeprecationWarning, stacklevel=3)
+    return getattr(importlib.import_module("leglab.plot.synthesis"), name)
+
+
+def __getattr__(name: str) -> Any:
+    return _moved_figure(name, __name__)

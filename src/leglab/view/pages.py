@@ -14,8 +14,8 @@ from numpy.typing import ArrayLike
 
 from ..errors import ModelError
 from ..linkage.model import Linkage
+from ..plot.interactive import foot_path_figure, gait_table, linkage_animation, walk_series_figure, walk_side_view
 from ..safefile import atomic_write, check_file_target
-from .figures import foot_path_figure, gait_table, linkage_animation, walk_series_figure, walk_side_view
 
 __all__ = ["page_html", "linkage_page", "walk_page"]
 
@@ -47,7 +47,9 @@ def linkage_page(model: Linkage, path: str | os.PathLike[str], *, frames: int = 
 
 def walk_page(result: Any, path: str | os.PathLike[str], *, walker: Any = None, terrain: Any = None,
               frames: int = 60) -> Path:
-    """A page with a walk's side view (animated) and its time series."""
+    """A page with a walk's side view (animated; every link with ``walker``) and its time
+    series; returns the path. What ``WalkResult.to_html`` wrote (this replaces it: a result
+    does not import the viewer)."""
     target = check_file_target(path)
     figs = [walk_side_view(result, walker=walker, terrain=terrain, frames=frames), walk_series_figure(result)]
     s = result.summary

@@ -32,8 +32,7 @@ from ..chain.ik import inverse_kinematics
 from ..chain.model import SerialChain
 from ..errors import LeglabError, ModelError
 from ..linkage.model import Linkage, StepKind
-from ..safefile import atomic_write
-from .scene import (
+from ..plot.scene import (
     LinkageState,
     WalkFrames,
     bar_segments,
@@ -44,6 +43,7 @@ from .scene import (
     path_segments,
     walk_frames,
 )
+from ..safefile import atomic_write
 
 __all__ = ["Viewer", "serve", "free_name"]
 

@@ -1,5 +1,8 @@
 """Matplotlib figures from computed arrays. Each function takes arrays (or a model and
-the arrays computed from it) and an optional axes, and returns the figure or axes."""
+the arrays computed from it) and an optional axes, and returns the figure or axes.
+
+Importing this module puts Matplotlib on its Agg backend (files, no window): the figures are
+written by :func:`save_figure` and :func:`write_animation`."""
 
 from __future__ import annotations
 
@@ -18,33 +21,21 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from numpy.typing import ArrayLike, NDArray  # noqa: E402
 
-from ._extras import missing  # noqa: E402
-from .chain.kinematics import forward_kinematics, link_frames  # noqa: E402
-from .chain.model import SerialChain  # noqa: E402
-from .errors import ModelError  # noqa: E402
-from .linkage.model import Linkage  # noqa: E402
-from .safefile import atomic_write  # noqa: E402
+from .._extras import missing  # noqa: E402
+from ..chain.kinematics import forward_kinematics, link_frames  # noqa: E402
+from ..chain.model import SerialChain  # noqa: E402
+from ..errors import ModelError  # noqa: E402
+from ..linkage.model import Linkage  # noqa: E402
+from ..safefile import atomic_write  # noqa: E402
 
 __all__ = ["draw_linkage", "draw_chain", "foot_path", "animate_linkage", "animate_chain", "save_figure", "write_animation",
-           "check_figure_path", "FIGURE_FORMATS", "ANIMATION_FORMATS"]  # and the Plotly figures below (lazily)
+           "check_figure_path", "FIGURE_FORMATS", "ANIMATION_FORMATS", "response", "foot_over_terrain", "walk_series",
+           "animate_walk", "seed_histograms"]
 
 FIGURE_FORMATS = (".png", ".svg", ".pdf")
 """Still figures: the format follows the file's extension (Matplotlib's writers)."""
 ANIMATION_FORMATS = (".gif", ".mp4")
 """Animations: GIF (Pillow) or MP4 (H.264 by the ffmpeg that the ``imageio-ffmpeg`` wheel carries)."""
-
-_PLOTLY = ("linkage_animation", "foot_path_figure", "gait_table", "walk_side_view", "walk_series_figure")
-
-
-def __getattr__(name: str) -> Any:
-    """The interactive Plotly figures of :mod:`leglab.view.figures` (for notebooks: they show
-    inline), loaded with Plotly on first use."""
-    if name in _PLOTLY:
-        from .view import figures
-
-        return getattr(figures, name)
-    raise AttributeError(f"module 'leglab.plot' has no attribute {name!r}")
-
 
 Array = NDArray[np.float64]
 
