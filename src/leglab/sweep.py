@@ -22,8 +22,7 @@ from numpy.typing import NDArray
 from ._extras import missing
 from .errors import LeglabError, ModelError
 from .io import atomic_write
-from .linkage import _kernel
-from .linkage.gait import GaitMetrics, loop_points
+from .linkage.gait import GAIT_FIELDS, GaitMetrics, gait_columns, loop_points
 from .linkage.locks import full_turn
 from .linkage.model import Linkage
 from .walker import Walker
@@ -148,15 +147,15 @@ def evaluate(machine: Linkage | Walker, names: list[str], points: Array, metrics
     speed = {"stance_speed_cv", "foot_speed_ratio", "max_foot_speed"}
     loops = loop_points(model) if "min_transmission_angle" in metrics else []
     # one fused kernel pass; the velocity solve and the loop angles only when asked for
-    vals, ok = _kernel.gait(model, th, P, loops, arc=stance == "arc", band=None, velocities=bool(speed & set(metrics)))
+    vals, ok = gait_columns(model, th, P, loops, arc=stance == "arc", band=None, velocities=bool(speed & set(metrics)))
     exact = full_turn(model, params=P, sampled_ok=ok, samples=steps)  # exact: no window slips between samples
     if not np.array_equal(exact, ok):
         vals = np.where(exact[:, None], vals, np.nan)
         ok = exact
     out: dict[str, Any] = {"ok": ok}
     for m in metrics:
-        if m in _kernel.GAIT_FIELDS:
-            out[m] = vals[:, _kernel.GAIT_FIELDS.index(m)]
+        if m in GAIT_FIELDS:
+            out[m] = vals[:, GAIT_FIELDS.index(m)]
     wanted = [m for m in metrics if m in WALKER_FIELDS]
     if isinstance(machine, Walker) and wanted:
         wf = walker_fields(machine, P, np.asarray(ok, bool), samples=steps)

@@ -26,7 +26,10 @@ from .kinematics import foot_path
 from .locks import full_turn
 from .model import Linkage
 
-__all__ = ["GaitMetrics", "gait_metrics", "gait_metrics_numpy", "foot_path_metrics"]
+__all__ = ["GaitMetrics", "gait_metrics", "gait_metrics_numpy", "foot_path_metrics", "GAIT_FIELDS", "gait_columns"]
+
+GAIT_FIELDS: tuple[str, ...] = _kernel.GAIT_FIELDS
+"""The gait metrics in the column order of :func:`gait_columns`."""
 
 Array = NDArray[np.float64]
 
@@ -182,6 +185,27 @@ def gait_metrics(
     direction = walking_direction(xy[..., 0, :], stance, band, okb, model.sense)
     return GaitMetrics(**out, ok=okb if okb.ndim else np.bool_(okb), stance=desc,  # type: ignore[arg-type]
                        direction=_finish(direction))
+
+
+def gait_columns(model: Linkage, th: Array, params: Array, loops: list[tuple[int, int, int]], *, arc: bool,
+                 band: float | None, velocities: bool = True) -> tuple[Array, BoolArray]:
+    """The gait metrics of a batch of designs as columns, straight from the fused compiled pass
+    (for batched sweeps that check full turns themselves).
+
+    Parameters
+    ----------
+    th : (N,) crank angles, uniform over one revolution
+    params : (B, P) designs
+    loops : :func:`loop_points` for ``min_transmission_angle`` (``[]`` leaves it NaN)
+    arc, band : the stance definition (``arc=True``: the lower arc; else the band, default 5 %)
+    velocities : solve the foot's speed (the speed metrics are NaN without)
+
+    Returns
+    -------
+    values : (B, len(GAIT_FIELDS)) in :data:`GAIT_FIELDS` order, not masked where not ok
+    ok : (B,) the design assembles at every sample
+    """
+    return _kernel.gait(model, th, params, loops, arc=arc, band=band, velocities=velocities)
 
 
 def walking_direction(foot: Array, stance: str, band: float | None, ok: ArrayLike, sense: float = 1.0) -> Array:
