@@ -15,8 +15,9 @@ from pathlib import Path
 import pytest
 
 from leglab import safefile
+from leglab._numba import configure_numba_cache, numba_cache_dir
 from leglab.errors import LeglabError
-from leglab.safefile import MANIFEST, atomic_write, configure_numba_cache, numba_cache_dir, write_folder
+from leglab.safefile import MANIFEST, atomic_write, write_folder
 
 posix_only = pytest.mark.skipif(os.name != "posix", reason="POSIX modes and pids")
 
@@ -299,10 +300,10 @@ def test_configure_keeps_the_users_setting(tmp_path: Path, monkeypatch: pytest.M
 
 
 def test_configure_works_before_numba_is_imported(tmp_path: Path) -> None:
-    # Import leglab.safefile without leglab/__init__ (which imports numba), as the package's first line would.
+    # Import leglab._numba without leglab/__init__, as the first kernel module would, before numba.
     code = (
         "import sys, types; pkg = types.ModuleType('leglab'); pkg.__path__ = [sys.argv[1]]; sys.modules['leglab'] = pkg\n"
-        "from leglab.safefile import configure_numba_cache, numba_cache_dir\n"
+        "from leglab._numba import configure_numba_cache, numba_cache_dir\n"
         "configure_numba_cache(); assert 'numba' not in sys.modules\n"
         "from numba.core import config; print(config.CACHE_DIR == str(numba_cache_dir()))\n"
     )
@@ -310,3 +311,27 @@ def test_configure_works_before_numba_is_imported(tmp_path: Path) -> None:
     out = subprocess.run([sys.executable, "-c", code, str(Path(safefile.__file__).parent)], env=env, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "True"
+
+
+def test_importing_leglab_sets_nothing_and_the_first_kernel_module_sets_the_cache(tmp_path: Path) -> None:
+    # numba imported first (by the user): the kernels decorated after leglab's first kernel module still cache in leglab's folder
+    code = (
+        "import os, leglab; assert 'NUMBA_CACHE_DIR' not in os.environ\n"
+        "import numba\n"
+        "from numba.core import config\n"
+        "from leglab._numba import numba_cache_dir\n"
+        "from leglab.linkage import assemble\n"
+        "print(os.environ['NUMBA_CACHE_DIR'] == str(numba_cache_dir()) == config.CACHE_DIR)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"} | {"XDG_CACHE_HOME": str(tmp_path)}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "True"
+    code = "import os, sys, leglab; print('NUMBA_CACHE_DIR' in os.environ, 'numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.stdout.strip() == "False False", out.stderr
+
+
+def test_the_old_cache_names_in_safefile_warn() -> None:
+    with pytest.warns(DeprecationWarning, match="leglab._numba"):
+        assert safefile.numba_cache_dir is numba_cache_dir

@@ -1,7 +1,8 @@
 """leglab: kinematics and dynamics of walking-machine leg mechanisms.
 
 Subpackages load on first use (``leglab.walker``, ``leglab.chain``, ...), so a script or the
-command line pays only for what it touches.
+command line pays only for what it touches. Importing leglab has no side effect: numba's cache
+folder is set by the first kernel module imported (:mod:`leglab._numba`).
 
 >>> import leglab
 >>> puma = leglab.load("puma560")
@@ -15,9 +16,6 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 from .errors import AssemblyError, ConvergenceError, LeglabError, ModelError, UnreachableError
-from .safefile import configure_numba_cache
-
-configure_numba_cache()  # before any kernel is compiled: caches go to the user's cache folder
 
 if TYPE_CHECKING:
     from . import chain, drive, export, io, linkage, mobility, plot, report, rig, sweep, synthesis, terrain, walker

@@ -18,6 +18,8 @@ import numpy as np
 from numba.np.ufunc import parallel as numba_parallel
 from numpy.typing import NDArray
 
+from . import _numba  # noqa: F401  (numba's cache folder, before any kernel that runs here is decorated)
+
 __all__ = ["workers", "parts", "run_parts", "readonly"]
 
 

@@ -1,4 +1,4 @@
-"""Safe writers: files replaced atomically, report folders swapped in whole, numba's cache place.
+"""Safe writers: files replaced atomically, report folders swapped in whole.
 
 Every temporary is a sibling of its target named ``.<name>.leglab-tmp-<pid>-<random>``, so a
 rename never crosses file systems and a run that was killed leaves a temporary that the next
@@ -24,11 +24,11 @@ import sys
 from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 from .errors import LeglabError
 
-__all__ = ["MANIFEST", "atomic_write", "write_folder", "check_folder_target", "check_file_target", "numba_cache_dir",
-           "configure_numba_cache"]
+__all__ = ["MANIFEST", "atomic_write", "write_folder", "check_folder_target", "check_file_target"]
 
 MANIFEST = ".leglab-report"
 """Name of the manifest that marks a folder as written by leglab (so it may be replaced)."""
@@ -336,29 +336,17 @@ def write_folder(target: str | os.PathLike[str], fill: Callable[[Path], None], *
     return out
 
 
-def numba_cache_dir() -> Path:
-    """Leglab's folder for numba's compiled-function cache (``<user cache dir>/leglab/numba``).
-
-    Returns
-    -------
-    Path
-        platformdirs' user cache folder for ``leglab`` plus ``numba``; without platformdirs,
-        ``$XDG_CACHE_HOME/leglab/numba`` (if that is an absolute path) or ``~/.cache/leglab/numba``.
-    """
-    try:
-        import platformdirs
-    except ImportError:
-        xdg = os.environ.get("XDG_CACHE_HOME", "")
-        return (Path(xdg) if os.path.isabs(xdg) else Path.home() / ".cache") / "leglab" / "numba"
-    return Path(platformdirs.user_cache_dir("leglab", appauthor=False)) / "numba"
+_MOVED = ("numba_cache_dir", "configure_numba_cache")
 
 
-def configure_numba_cache() -> None:
-    """Point ``NUMBA_CACHE_DIR`` at :func:`numba_cache_dir` unless the user has set it.
+def __getattr__(name: str) -> Any:
+    """numba's cache folder is set where the kernels are compiled now (:mod:`leglab._numba`)."""
+    if name in _MOVED:
+        import warnings
 
-    Numba reads the variable when it is imported and fixes each ``cache=True`` function's
-    cache folder when the function is decorated, so call this before importing numba or any
-    leglab kernel module; this function does not import numba. An empty value counts as unset.
-    """
-    if not os.environ.get("NUMBA_CACHE_DIR"):
-        os.environ["NUMBA_CACHE_DIR"] = str(numba_cache_dir())
+        warnings.warn(f"leglab.safefile.{name} is deprecated; numba's cache is set up by the kernel modules "
+                      "(leglab._numba)", DeprecationWarning, stacklevel=2)
+        from . import _numba
+
+        return getattr(_numba, name)
+    raise AttributeError(f"module 'leglab.safefile' has no attribute {name!r}")

@@ -21,6 +21,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .. import _numba  # noqa: F401  (numba's cache folder, before the kernels below are decorated)
+
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def frames(conv, pris, a, alpha, d, theta, offset, base, place, q, F):  # pragma: no cover - compiled

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .. import _numba  # noqa: F401  (numba's cache folder, before the kernels below are decorated)
 from ._kin_kernel import columns, walk
 
 

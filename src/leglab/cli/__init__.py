@@ -28,7 +28,9 @@ def _first_run_note(args: list[str]) -> None:
 
     if not args or set(args) & _LIGHT or not sys.stderr.isatty():  # a note for a person at a terminal
         return
-    cache = _P(os.environ.get("NUMBA_CACHE_DIR", ""))
+    from .._numba import numba_cache_dir  # where the kernels will be cached (the user's NUMBA_CACHE_DIR first)
+
+    cache = _P(os.environ.get("NUMBA_CACHE_DIR") or numba_cache_dir())
     try:
         compiled = cache.is_dir() and any(cache.rglob("*.nbi"))
     except OSError:

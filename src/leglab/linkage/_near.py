@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .. import _numba  # noqa: F401  (numba's cache folder, before the kernels below are decorated)
+
 
 @njit(cache=True, nogil=True)
 def near_dyad(xy, i1, i2, r1, r2, out):  # pragma: no cover - compiled

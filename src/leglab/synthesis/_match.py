@@ -7,6 +7,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from .. import _numba  # noqa: F401  (numba's cache folder, before the kernels below are decorated)
+
 
 @njit(cache=True)
 def match(D2: NDArray[np.float64], starts: NDArray[np.int64]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:  # pragma: no cover
