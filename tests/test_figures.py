@@ -142,3 +142,26 @@ def test_synth_figure_in_the_format_asked_and_never_over_the_design(capsys, tmp_
     code, _, err = run(capsys, "synth", "jansen", "--vary", "BC=40mm:43mm", "--target", "stroke=58mm", "-o",
                        str(tmp_path / "b.yaml"), "--plot", str(tmp_path / "b.bmp"))
     assert code == 2 and ".png, .svg, .pdf" in err and not (tmp_path / "b.yaml").exists()
+
+
+def test_the_old_figure_paths_warn_and_give_the_same_functions():
+    import importlib
+    import subprocess
+    import sys
+
+    import leglab.synthesis
+    from leglab.plot import interactive, scene
+
+    with pytest.warns(DeprecationWarning, match="leglab.plot.plot_front"):
+        assert leglab.synthesis.plot_front is plot.plot_front
+    with pytest.warns(DeprecationWarning, match="leglab.plot.plot_before_after"):
+        from leglab.synthesis.figures import plot_before_after
+    assert plot_before_after is plot.plot_before_after
+    for old, new in (("leglab.view.figures", interactive), ("leglab.view.scene", scene)):
+        sys.modules.pop(old, None)
+        with pytest.warns(DeprecationWarning, match=new.__name__):
+            mod = importlib.import_module(old)
+        assert all(getattr(mod, n) is getattr(new, n) for n in mod.__all__)
+    code = "import sys, leglab.synthesis, leglab.io; print(sorted(m for m in sys.modules if m.startswith('leglab.plot')))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.strip() == "[]", out.stderr  # synthesis sits below the plotting room

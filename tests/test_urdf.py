@@ -288,3 +288,13 @@ def test_joint_origins_are_the_urdf_origins():
         from leglab.io.chain import _rpy
 
         np.testing.assert_allclose(_rpy(*rpy[i]), O[:3, :3], atol=1e-12)
+
+
+def test_the_reader_under_its_old_export_name_warns_and_is_the_same():
+    import leglab.export.urdf as old
+
+    for name, new in (("from_urdf", from_urdf), ("load_urdf", load_urdf)):
+        with pytest.warns(DeprecationWarning, match=f"leglab.io.urdf.{name}"):
+            assert getattr(old, name) is new
+    with pytest.raises(AttributeError):
+        _ = old.no_such_name

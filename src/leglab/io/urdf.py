@@ -24,15 +24,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._types import Array
 from .._urdf import NO_LIMIT_RAD, yourdfpy
 from ..chain.model import MAX_LENGTH, SerialChain, serial_chain
 from ..errors import ModelError
 
 __all__ = ["from_urdf", "load_urdf"]
 
-Array = NDArray[np.float64]
 Inertial = tuple[float, Array, Array]  # mass, COM (3,), inertia about the COM (3, 3)
 
 _MOVING = ("revolute", "continuous", "prismatic")
