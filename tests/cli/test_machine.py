@@ -8,7 +8,7 @@ import stat
 import mujoco
 import pytest
 
-from .cli_helpers import run
+from ..cli_helpers import run
 
 
 def test_analyze_refuses_a_users_folder_before_any_work(capsys, tmp_path):

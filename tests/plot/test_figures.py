@@ -12,7 +12,7 @@ from leglab import plot
 from leglab.errors import ModelError
 from leglab.linkage import assemble
 
-from .cli_helpers import run
+from ..cli_helpers import run
 
 
 def _is_svg(data: bytes) -> bool:

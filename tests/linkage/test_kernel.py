@@ -11,22 +11,11 @@ from leglab.linkage import _kernel, assemble, assemble_numpy, foot_path, kinemat
 from leglab.linkage.fourbar import grashof
 from leglab.linkage.gait import gait_metrics, loop_points
 
-from .test_linkage_kinematics import SLIDER
+from ..models import SLIDER, fourbar_text
 
 TH = np.linspace(0, 2 * np.pi, 180, endpoint=False)
 
 
-def fourbar_text(r, c, k, g, side="left"):
-    return f"""
-kind: linkage
-name: fb
-ground: {{O: [0, 0], B: [{g}, 0]}}
-crank: {{name: A, pivot: O, length: {r}}}
-joints:
-  - {{name: C, from: [A, B], lengths: [{c}, {k}], side: {side}}}
-  - {{name: P, frame: [A, C], at: [0.5, 0.3]}}
-foot: P
-"""
 
 
 @pytest.mark.parametrize("name", ["jansen", "hoeken", "fourbar", "slider"])

@@ -13,7 +13,7 @@ from leglab.chain import (
 from leglab.errors import ModelError, UnreachableError
 from leglab.spatial import rotation_log
 
-from .strategies import chains
+from ..strategies import chains
 
 
 def test_puma_100_random_full_poses():

@@ -9,9 +9,8 @@ from leglab.linkage.fourbar import toggle_positions, transmission_angles
 from leglab.linkage.gait import gait_metrics
 from leglab.mobility import of
 
-from .cli_helpers import run
-from .test_linkage_kernel import fourbar_text
-from .test_linkage_kinematics import DOUBLE_ROCKER, SLIDER
+from ..cli_helpers import run
+from ..models import DOUBLE_ROCKER, SLIDER, fourbar_text
 
 
 def test_hoeken_step_height_closed_form():

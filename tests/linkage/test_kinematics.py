@@ -6,22 +6,11 @@ from leglab.errors import AssemblyError, ModelError
 from leglab.io import loads
 from leglab.linkage import StepKind, assemble, check_full_rotation, kinematics
 
+from ..models import DOUBLE_ROCKER, SLIDER
+
 TH = np.linspace(0, 2 * np.pi, 97)
 LEGS = ["jansen", "hoeken", "fourbar"]
 
-SLIDER = """
-kind: linkage
-name: slider_crank
-units: {length: mm}
-ground: {O: [0, 0], L: [100, -10], R: [200, -10]}
-crank: {name: A, pivot: O, length: 20}
-joints:
-  - {name: S, slider: {from: A, length: 70, line: [L, R]}, side: ahead}
-  - {name: P, frame: [A, S], at: [35, 15]}
-foot: P
-links:
-  - {name: rod, points: [A, S, P]}
-"""
 
 
 def models():
@@ -115,17 +104,6 @@ def test_cannot_close_gives_nan_and_mask():
         check_full_rotation(jansen, params=p)
 
 
-DOUBLE_ROCKER = """
-kind: linkage
-name: chebyshev_straight_line
-units: {length: mm}
-ground: {O: [0, 0], B: [40, 0]}
-crank: {name: A, pivot: O, length: 50}
-joints:
-  - {name: C, from: [A, B], lengths: [20, 50], side: left}
-  - {name: P, frame: [A, C], at: [10, 0]}
-foot: P
-"""
 
 
 def test_chebyshev_4_5_5_2_double_rocker_is_rejected():

@@ -22,7 +22,7 @@ CHROMIUM = os.environ.get("LEGLAB_CHROMIUM", "/usr/bin/chromium")
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
         "--disable-background-networking", "--disable-component-update", "--disable-sync",
         "--disable-default-apps", "--disable-extensions"]
-ARTIFACTS = Path(__file__).resolve().parents[1] / "out" / "test-artifacts"
+ARTIFACTS = Path(__file__).resolve().parents[2] / "out" / "test-artifacts"
 
 
 def _browser_reason() -> str:
@@ -37,11 +37,6 @@ def _browser_reason() -> str:
 
 _REASON = _browser_reason()
 browser_test = pytest.mark.skipif(bool(_REASON), reason=_REASON or "browser present")
-
-
-@pytest.fixture(scope="module")
-def jansen():
-    return leglab.load("jansen")
 
 
 @pytest.fixture(scope="module")
@@ -380,7 +375,7 @@ def test_cli_view_serves_until_ctrl_c(tmp_path):
     import urllib.request
 
     code = "import leglab.cli.view; from leglab.cli import main; raise SystemExit(main(['view', 'fourbar', '--port', '0']))"
-    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1] / "src"))
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2] / "src"))
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             cwd=tmp_path, env=env)
     try:

@@ -23,21 +23,11 @@ from leglab.walker import Chassis, Leg, Walker, _kernel, quasi_static, walker, w
 from leglab.walker.mujoco import build, rig, simulate, to_xml
 from leglab.walker.quasistatic import feet_and_com, support_margin
 
-from .test_linkage_kinematics import DOUBLE_ROCKER
+from ..models import DOUBLE_ROCKER
 
 RNG_SEED = 11
 MAX_TILT = np.radians(60.0)
 BRUTE_RANGE = np.radians(30.0)
-
-
-@pytest.fixture(scope="module")
-def mini():
-    return leglab.load("mini_beest")
-
-
-@pytest.fixture(scope="module")
-def strandbeest():
-    return leglab.load("strandbeest")
 
 
 def twin_pairs(w):

@@ -16,7 +16,7 @@ from leglab.chain import (
 from leglab.errors import ModelError
 from leglab.spatial import rotation_log
 
-from .strategies import chains
+from ..strategies import chains
 
 RNG = np.random.default_rng(7)
 
@@ -109,7 +109,7 @@ pin = pytest.importorskip("pinocchio")
 @settings(max_examples=40, deadline=None)
 @given(chains())
 def test_against_pinocchio(model):
-    from .oracles import to_pinocchio
+    from ..oracles import to_pinocchio
 
     pm, fid = to_pinocchio(model)
     data = pm.createData()
@@ -127,7 +127,7 @@ def test_against_pinocchio(model):
 
 
 def test_puma_against_pinocchio_at_named_poses():
-    from .oracles import to_pinocchio
+    from ..oracles import to_pinocchio
 
     puma = leglab.load("puma560")
     pm, fid = to_pinocchio(puma)

@@ -8,7 +8,7 @@ import pytest
 import leglab
 from leglab.linkage import assemble
 
-from .cli_helpers import run
+from ..cli_helpers import run
 
 
 def test_cut_sheet_and_foot_path_from_the_command_line(capsys, tmp_path):

@@ -21,7 +21,7 @@ from leglab.chain.dynamics import _gravity_world, mass_matrix_numpy, rnea_numpy
 from leglab.cli import main
 from leglab.errors import ConvergenceError, ModelError
 
-from .strategies import chains
+from ..strategies import chains
 
 RNG = np.random.default_rng(42)
 
@@ -192,7 +192,7 @@ pin = pytest.importorskip("pinocchio")
 @settings(max_examples=30, deadline=None)
 @given(chains(inertial=True))
 def test_against_pinocchio(model):
-    from .oracles import to_pinocchio
+    from ..oracles import to_pinocchio
 
     pm, _ = to_pinocchio(model)
     data = pm.createData()

@@ -12,29 +12,7 @@ from leglab.linkage import assemble, assemble_numpy
 from leglab.linkage.gait import gait_metrics
 from leglab.linkage.locks import check_turns, find_locks, full_turn
 
-from .test_linkage_kinematics import DOUBLE_ROCKER, SLIDER
-
-G, R, R1 = 0.06, 0.02, 0.055
-BETA = float(np.radians(17.55))  # the ground line's direction: the window is centred at 197.55 deg, off the grids
-
-
-def window_fourbar(width_deg: float):
-    """A crank-rocker whose coupler + rocker is just short of the farthest pin-pivot distance:
-    it locks in a window of ``width_deg`` centred on the crank pointing away from B."""
-    w = np.radians(width_deg) / 2
-    hi = float(np.sqrt(G * G + R * R + 2 * R * G * np.cos(w)))
-    bx, by = float(G * np.cos(BETA)), float(G * np.sin(BETA))
-    text = f"""
-kind: linkage
-name: window
-ground: {{O: [0, 0], B: [{bx!r}, {by!r}]}}
-crank: {{name: A, pivot: O, length: {R!r}}}
-joints:
-  - {{name: C, from: [A, B], lengths: [{R1!r}, {hi - R1!r}], side: left}}
-  - {{name: P, frame: [A, C], at: [0.03, 0.01]}}
-foot: P
-"""
-    return loads(text), hi
+from ..models import BETA, DOUBLE_ROCKER, SLIDER, G, R, window_fourbar
 
 
 @pytest.mark.parametrize("width_deg", [0.5, 0.01])

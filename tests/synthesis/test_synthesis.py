@@ -13,7 +13,7 @@ from leglab.synthesis import coupler_path, freudenstein, optimize, scale, synthe
 from leglab.synthesis import metrics as synth_metrics
 from leglab.synthesis import path as synth_path
 
-from .cli_helpers import run
+from ..cli_helpers import run
 
 
 def test_optimizer_recovers_a_perturbed_design():
@@ -432,7 +432,7 @@ def test_sweep_space_filling_samplers(sampler):
 
 
 def test_sweep_ok_uses_exact_locks():
-    from .test_locks import window_fourbar
+    from ..models import window_fourbar
 
     m, _ = window_fourbar(0.5)
     df = sweep.run(m, vary={"AC": (m.param("AC"), m.param("AC"))}, samples=2, metrics=["stroke"])

@@ -13,7 +13,7 @@ from leglab.errors import LeglabError, ModelError
 from leglab.export.urdf import to_urdf, write_urdf
 from leglab.io.urdf import from_urdf, load_urdf
 
-from .strategies import chains
+from ..strategies import chains
 
 pin = pytest.importorskip("pinocchio")
 RNG = np.random.default_rng(2026)

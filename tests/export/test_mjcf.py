@@ -10,7 +10,7 @@ from leglab.errors import LeglabError, ModelError
 from leglab.export.mjcf import linkage_qpos, to_mjcf, write_mjcf
 from leglab.linkage import assemble
 
-from .strategies import chains
+from ..strategies import chains
 
 mujoco = pytest.importorskip("mujoco")
 RNG = np.random.default_rng(99)

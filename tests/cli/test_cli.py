@@ -2,7 +2,7 @@ import json
 
 import numpy as np
 
-from .cli_helpers import run
+from ..cli_helpers import run
 
 
 def test_fk_json(capsys):
@@ -47,7 +47,7 @@ def test_readme_python_example_runs():
     import re
     from pathlib import Path
 
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     code = re.search(r"## Python\n\n```python\n(.*?)```", text, re.S).group(1)
     exec(compile(code, "README.md", "exec"), {})
 

@@ -31,8 +31,8 @@ from leglab.terrain import (
     uniform_random,
 )
 
-from .cli_helpers import run
-from .test_linkage_kinematics import DOUBLE_ROCKER, SLIDER
+from ..cli_helpers import run
+from ..models import DOUBLE_ROCKER, SLIDER
 
 RNG = np.random.default_rng(5)
 

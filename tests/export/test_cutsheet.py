@@ -28,7 +28,7 @@ from leglab.io import loads
 from leglab.linkage import Linkage, assemble
 from leglab.walker import Walker
 
-from .test_linkage_kinematics import SLIDER
+from ..models import SLIDER
 
 SVG = "{http://www.w3.org/2000/svg}"
 INK = "{http://www.inkscape.org/namespaces/inkscape}"
@@ -46,11 +46,6 @@ HOLY = {
     "frame": [math.hypot(38.0, 7.8)],
 }
 HOLY_ALL_POINTS = {"bcd": [41.5, 40.1, 55.8], "efg": [36.7, 49.0, 65.7]}
-
-
-@pytest.fixture(scope="module")
-def jansen() -> Linkage:
-    return leglab.load("jansen")
 
 
 def zoo(kind: type) -> list[str]:
@@ -482,11 +477,11 @@ def test_walker_parts_are_named_by_leg() -> None:
 
 
 def test_the_docs_example_is_current() -> None:
-    text = (Path(__file__).parents[1] / "docs" / "build.md").read_text(encoding="utf-8")
+    text = (Path(__file__).parents[2] / "docs" / "build.md").read_text(encoding="utf-8")
     sheet = cutsheet.layout(leglab.load("jansen"), legs=4, sheet_mm=(300, 200))
     shown = re.search(r"# (jansen: 29 parts.*?)\n# (.*?); wrote", text, re.S)
     assert shown is not None and f"{shown[1]} {shown[2]}" == sheet.summary()
     with pytest.raises(ModelError) as exc:
         cutsheet.layout(leglab.load("jansen"), legs=12, sheet_mm=(300, 200))
     assert str(exc.value) in text
-    assert (Path(__file__).parents[1] / "docs" / "img" / "jansen_sheet.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (Path(__file__).parents[2] / "docs" / "img" / "jansen_sheet.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
