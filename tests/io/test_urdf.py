@@ -1,5 +1,6 @@
 """URDF in and out: round trips, peers (yourdfpy, Pinocchio) and a URDF no one here wrote."""
 
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -298,3 +299,65 @@ def test_the_reader_under_its_old_export_name_warns_and_is_the_same():
             assert getattr(old, name) is new
     with pytest.raises(AttributeError):
         _ = old.no_such_name
+
+
+# Import -> export -> import
+# Import -> export -> import is the identity for every URDF of example-robot-data that leglab
+# reads as a chain (issue 24, item 1: a chain whose tip is its last moving link could not be
+# written back). Checked field by field and, independently of the fields, by forward kinematics
+# and the mass matrix at random configurations.
+
+BASE = _robots()
+FILES = sorted(BASE.rglob("*.urdf")) if BASE is not None else []
+
+
+def _chains() -> list[tuple[str, object]]:
+    out = []
+    for f in FILES:
+        try:
+            out.append((str(f.relative_to(BASE)), from_urdf(f)))
+        except ModelError:
+            continue  # a tree leglab does not read as one chain without root/tip
+    return out
+
+
+CHAINS = _chains()
+
+
+def test_most_of_example_robot_data_reads_as_chains() -> None:
+    if BASE is None:
+        pytest.skip("example-robot-data is not installed")
+    assert len(CHAINS) >= 20, [name for name, _ in CHAINS]
+
+
+def _same(a: object, b: object, where: str) -> None:
+    for f in fields(a):  # type: ignore[arg-type]
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if f.name == "source":
+            continue  # where it was read from
+        if isinstance(x, np.ndarray):
+            x, y = np.asarray(x), np.asarray(y)
+            if x.dtype.kind == "f":
+                fin = np.isfinite(x)
+                assert (fin == np.isfinite(y)).all() and (x[~fin] == y[~fin]).all(), f"{where}: {f.name}"
+                scale = max(1.0, float(np.abs(x[fin]).max())) if fin.any() else 1.0
+                np.testing.assert_allclose(y[fin], x[fin], rtol=0, atol=1e-12 * scale, err_msg=f"{where}: {f.name}")
+            else:
+                assert (x == y).all(), f"{where}: {f.name}"
+        elif x is not None and not isinstance(x, str | int | float | tuple | list):
+            if hasattr(x, "__dataclass_fields__"):
+                _same(x, y, f"{where}.{f.name}")
+        else:
+            assert x == y, f"{where}: {f.name}: {x!r} != {y!r}"
+
+
+@pytest.mark.parametrize(("name", "chain"), CHAINS, ids=[n for n, _ in CHAINS])
+def test_import_export_import_is_the_identity(name: str, chain: object) -> None:
+    back = from_urdf(to_urdf(chain))  # type: ignore[arg-type]
+    _same(chain, back, name)
+    rng = np.random.default_rng(7)
+    lo, hi = np.clip(chain.qlim[:, 0], -2, 2), np.clip(chain.qlim[:, 1], -2, 2)  # type: ignore[attr-defined]
+    q = rng.uniform(lo, hi, (5, chain.n))  # type: ignore[attr-defined]
+    np.testing.assert_allclose(forward_kinematics(back, q), forward_kinematics(chain, q), rtol=0, atol=1e-12)
+    M0, M1 = mass_matrix(chain, q), mass_matrix(back, q)
+    np.testing.assert_allclose(M1, M0, rtol=0, atol=1e-12 * max(1.0, float(np.abs(M0).max())))

@@ -54,19 +54,26 @@ def to_urdf(model: SerialChain, *, name: str | None = None) -> str:
     tool_link = g.tool_name
     tool_joint = f"{tool_link}_fixed"
     taken = set(links) | set(joints)
-    if tool_link in links:
+    # the tool is the last link itself (a chain read from a URDF up to its last moving link):
+    # that link's URDF frame is the tool frame, so the last joint is written in it (its origin
+    # carries the tool's rotation, its axis is the frame's z seen from there) and no tool link is added
+    tool_is_last = tool_link == links[n] and bool(np.all(g.tool[:3, 3] == 0.0))
+    if tool_link in links and not tool_is_last:
         raise ModelError(f"{g.name}: the tool name {tool_link!r} is also a link name; rename one")
     while tool_joint in taken:
         tool_joint += "_"
     out_links = [y.Link(name=links[0])]
     out_joints = []
     for i in range(n):
-        I = _clean(g.inertia[i])
+        R = g.tool[:3, :3] if tool_is_last and i == n - 1 else np.eye(3)  # the link's frame in leglab's
+        I = _clean(R.T @ g.inertia[i] @ R)
         com = np.eye(4)
-        com[:3, 3] = _clean(g.com[i])
+        com[:3, 3] = _clean(R.T @ g.com[i])
         inertial = y.Inertial(origin=com, mass=float(g.mass[i]), inertia=I)
         out_links.append(y.Link(name=links[i + 1], inertial=inertial))
         origin = g.base @ g.placement[i] if i == 0 else g.placement[i]
+        if tool_is_last and i == n - 1:
+            origin = origin @ g.tool
         lo, hi = (float(v) for v in g.qlim[i])
         if g.prismatic[i]:
             kind = "prismatic"
@@ -79,16 +86,25 @@ def to_urdf(model: SerialChain, *, name: str | None = None) -> str:
         if g.viscous[i] or g.coulomb[i]:
             dyn = y.Dynamics(damping=float(g.viscous[i]), friction=float(g.coulomb[i]))
         out_joints.append(y.Joint(name=joints[i], type=kind, parent=links[i], child=links[i + 1],
-                                  origin=_clean(origin), axis=np.array([0.0, 0.0, 1.0]),
+                                  origin=_placement(origin), axis=R.T @ np.array([0.0, 0.0, 1.0]),
                                   limit=limit, dynamics=dyn))
-    out_links.append(y.Link(name=tool_link))
-    out_joints.append(y.Joint(name=tool_joint, type="fixed", parent=links[n], child=tool_link,
-                              origin=_clean(g.tool)))
+    if not tool_is_last:
+        out_links.append(y.Link(name=tool_link))
+        out_joints.append(y.Joint(name=tool_joint, type="fixed", parent=links[n], child=tool_link,
+                                  origin=_placement(g.tool)))
     robot = y.Robot(name=name or model.name, links=out_links, joints=out_joints)
     urdf = y.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
     from lxml import etree  # yourdfpy's own XML library
 
     return str(etree.tostring(urdf.write_xml(), xml_declaration=True, pretty_print=True, encoding="utf-8").decode())
+
+
+def _placement(T: Array) -> Array:
+    """A joint's origin for the file: its translation cleaned; its rotation as it is (a
+    rotation's small entries carry meaning near gimbal lock, where rpy is read from them)."""
+    out = np.array(T, float)
+    out[:3, 3] = _clean(out[:3, 3])
+    return out
 
 
 def _clean(x: Any) -> Array:
