@@ -73,6 +73,32 @@ def _local(p: Array, p0: Array, e: Array, n: Array) -> Array:
     return np.stack([np.sum(r * e, -1), np.sum(r * n, -1)], axis=-1)
 
 
+def _plate(pts: Array) -> tuple[Array, Array, Array]:
+    """(area, centroid (..., 2), polar inertia per unit mass about the centroid) of a uniform
+    polygonal plate with vertices ``pts`` (..., k, 2) in listed order. A plate whose points are
+    collinear (an attached point on its frame line) has no area: it is the bar between its
+    extreme points, with that bar's centroid and inertia."""
+    x, y = pts[..., 0], pts[..., 1]
+    x1, y1 = np.roll(x, -1, axis=-1), np.roll(y, -1, axis=-1)
+    cr = x * y1 - x1 * y
+    A = 0.5 * np.sum(cr, axis=-1)
+    # the bar through collinear points: along the direction to the point farthest from the first
+    r = pts - pts[..., :1, :]
+    far = np.take_along_axis(r, np.argmax(np.sum(r * r, -1), -1)[..., None, None], axis=-2)[..., 0, :]
+    far_len = np.linalg.norm(far, axis=-1)
+    u = far / np.where(far_len > 0, far_len, 1.0)[..., None]
+    t = np.sum(r * u[..., None, :], -1)
+    length = np.max(t, -1) - np.min(t, -1)
+    flat = np.abs(A) <= 1e-9 * length**2  # no area at the points' own scale (or all in one place)
+    A_ = np.where(flat, 1.0, A)
+    mid = pts[..., 0, :] + 0.5 * (np.max(t, -1) + np.min(t, -1))[..., None] * u
+    cx = np.where(flat, mid[..., 0], np.sum((x + x1) * cr, axis=-1) / (6 * A_))
+    cy = np.where(flat, mid[..., 1], np.sum((y + y1) * cr, axis=-1) / (6 * A_))
+    Jo = np.sum((x * x + x * x1 + x1 * x1 + y * y + y * y1 + y1 * y1) * cr, axis=-1) / 12.0  # polar, about origin
+    unit_inertia = np.where(flat, length**2 / 12.0, Jo / A_ - (cx * cx + cy * cy))
+    return np.where(flat, 0.0, np.abs(A)), np.stack([cx, cy], axis=-1), unit_inertia
+
+
 def _body_props(body: Body, xy: Array) -> tuple[Array, Array, Array]:
     """(mass, com_local (..., 2), inertia about COM) of one body from its point positions."""
     p0, e, n = _frame(xy, body)
@@ -83,16 +109,7 @@ def _body_props(body: Body, xy: Array) -> tuple[Array, Array, Array]:
         centroid = 0.5 * (pts[..., 0, :] + pts[..., 1, :])
         unit_inertia = L**2 / 12.0  # per unit mass, about the centroid
     else:  # uniform polygonal plate, vertices in listed order
-        x, y = pts[..., 0], pts[..., 1]
-        x1, y1 = np.roll(x, -1, axis=-1), np.roll(y, -1, axis=-1)
-        cr = x * y1 - x1 * y
-        A = 0.5 * np.sum(cr, axis=-1)
-        cx = np.sum((x + x1) * cr, axis=-1) / (6 * A)
-        cy = np.sum((y + y1) * cr, axis=-1) / (6 * A)
-        Jo = np.sum((x * x + x * x1 + x1 * x1 + y * y + y * y1 + y1 * y1) * cr, axis=-1) / 12.0  # polar, about origin
-        size = np.abs(A)
-        centroid = np.stack([cx, cy], axis=-1)
-        unit_inertia = Jo / A - (cx * cx + cy * cy)
+        size, centroid, unit_inertia = _plate(pts)
     if body.density is not None:
         thickness = body.section if len(body.points) == 2 else body.thickness
         mass = body.density * float(thickness) * size  # type: ignore[arg-type]
