@@ -314,7 +314,7 @@ def write(df: Any, path: str | os.PathLike[str], *, meta: Mapping[str, Any] | No
         arrow = arrow.replace_schema_metadata({**(arrow.schema.metadata or {}), b"leglab": info.encode()})
         pq.write_table(arrow, buf)
         return atomic_write(p, buf.getvalue())
-    out = atomic_write(p, table.to_csv(index=False, float_format="%.10g"))
+    out = atomic_write(p, table.to_csv(index=False))  # shortest round-trip numbers: a row reproduces its design
     if side is not None:
         atomic_write(side, info + "\n")
     return out

@@ -582,3 +582,26 @@ def test_save_in_the_model_units_round_trips(tmp_path):
             assert "00000000" not in text and "99999999" not in text  # no conversion noise
     with pytest.raises(ModelError, match="length unit"):
         leglab.io.dumps(leglab.load("fourbar"), length="ft")
+
+
+def test_a_sweep_csv_row_reproduces_its_design_exactly(tmp_path):
+    """Issue 24, item 7: numbers are written in their shortest round-trip form (10 significant
+    digits before), so a design read back from its row gives the row's metrics to the last bit."""
+    import csv
+
+    j = leglab.load("jansen")
+    df = sweep.run(j, vary={"BC": (0.040, 0.043), "BE": (0.038, 0.040)}, samples=6, seed=11,
+                   metrics=["stroke", "step_height", "duty_factor"])
+    path = sweep.write(df, tmp_path / "s.csv")
+    rows = list(csv.DictReader(path.open(encoding="utf-8")))
+    assert len(rows) == 6
+    for row in rows:
+        P = j.params.copy()
+        P[j.param_index("BC")], P[j.param_index("BE")] = float(row["BC_m"]), float(row["BE_m"])
+        g = gait_metrics(j.with_params(P), samples=360)
+        if not g.ok:
+            assert row["ok"] == "False"
+            continue
+        assert float(row["stroke_m"]) == float(g.stroke)
+        assert float(row["step_height_m"]) == float(g.step_height)
+        assert float(row["duty_factor"]) == float(g.duty_factor)
