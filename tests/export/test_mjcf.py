@@ -137,3 +137,45 @@ def test_walker_and_file_writing(tmp_path):
     with pytest.raises(ModelError, match="takes no options"):
         to_mjcf(leglab.load("puma560"), dt=0.1)
     assert [p.name for p in tmp_path.iterdir()] == ["w.xml"]
+
+
+@pytest.mark.parametrize("name", leglab.list_models())
+def test_every_zoo_model_exports_an_mjcf_mujoco_reads(name):
+    """Issue 24: every zoo chain, linkage and walker, read back from the text by MuJoCo itself."""
+    m = mujoco.MjModel.from_xml_string(to_mjcf(leglab.load(name)))
+    assert m.nbody > 1 and m.nv >= 1
+
+
+BARE = """
+kind: linkage
+name: bare
+units: {{length: mm}}
+ground: {{O: [0, 0], B: [60, 0]}}
+crank: {{name: A, pivot: O, length: 20}}
+joints:
+  - {{name: C, from: [A, B], lengths: [55, 50], side: left}}
+  - {{name: P, frame: [A, C], at: [{at}]}}
+foot: P
+{links}
+"""
+
+
+@pytest.mark.parametrize(("at", "links"), [
+    ("120, 45", ""),                                                     # no links: no mass anywhere (item 2)
+    ("0, 0", "links:\n  - {name: coupler, points: [A, C, P], mass: 0.01}\n  - {name: rocker, points: [B, C], mass: 0.01}"),
+    ("0, 0", ""),                                                        # the foot on the crank pin (item 3)
+])
+def test_linkages_without_masses_or_with_a_foot_on_a_pin_export(at, links):
+    from leglab.io import loads
+    from leglab.walker.mujoco import build, loop_errors
+
+    model = loads(BARE.format(at=at, links=links))
+    m = mujoco.MjModel.from_xml_string(to_mjcf(model))
+    moving = m.body_mass[1:][m.body_dofnum[1:] > 0] if m.nbody > 1 else m.body_mass
+    assert (m.body_mass[1:] > 0).all() and np.isfinite(m.body_inertia).all()
+    if not links:  # a negligible body of 1 mg on each link, 1e-6 of nothing
+        assert np.isclose(moving, 1e-6).any()
+    b = build(model)
+    d = mujoco.MjData(b.model)
+    mujoco.mj_forward(b.model, d)
+    assert np.abs(loop_errors(b, d)).max() < 1e-9

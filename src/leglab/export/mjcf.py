@@ -166,6 +166,17 @@ def _full_precision(xml: str, m: Any) -> str:
     return str(etree.tostring(root, pretty_print=True).decode())
 
 
+def _read_back(xml: str, name: str) -> None:
+    """The written text compiled by MuJoCo, as a user's viewer will read it: a file MuJoCo
+    refuses is never reported written."""
+    import mujoco
+
+    try:
+        mujoco.MjModel.from_xml_string(xml)
+    except ValueError as exc:
+        raise ModelError(f"{name}: MuJoCo cannot read the MJCF written: {' '.join(str(exc).split())[:300]}") from None
+
+
 def to_mjcf(model: Any, **kwargs: Any) -> str:
     """The MJCF text of a serial chain, of a linkage on a fixed hip, or of a walker.
 
@@ -177,7 +188,9 @@ def to_mjcf(model: Any, **kwargs: Any) -> str:
             raise ModelError(f"a serial chain's MJCF takes no options, got {sorted(kwargs)}")
         spec = chain_spec(model)
         compiled = _compile_check(spec, model.name)
-        return _full_precision(str(spec.to_xml()), compiled)
+        xml = _full_precision(str(spec.to_xml()), compiled)
+        _read_back(xml, model.name)
+        return xml
     from ..linkage.model import Linkage
     from ..walker.model import Walker
 
@@ -185,7 +198,9 @@ def to_mjcf(model: Any, **kwargs: Any) -> str:
         from ..walker.build import build
 
         b = build(model, **kwargs)
-        return _full_precision(str(b.spec.to_xml()), b.model)
+        xml = _full_precision(str(b.spec.to_xml()), b.model)
+        _read_back(xml, model.name)
+        return xml
     raise ModelError(f"MJCF export takes a serial chain, a linkage or a walker, got {type(model).__name__}")
 
 

@@ -12,7 +12,7 @@ XML):
   inertias are exactly :func:`leglab.linkage.mass_properties` (what ``crank_torque`` uses);
   the out-of-plane inertias, which only the machine's roll and yaw feel, are those of a thin
   plate, ``I_xx = I_zz = I_yy / 2``; a bar implied by a dyad but not listed as a link gets
-  1e-6 of its leg's mass (MuJoCo needs a mass on every moving body);
+  1e-6 of its leg's mass, 1 mg in a leg without any (MuJoCo needs a mass on every moving body);
 - a sphere at every foot that alone touches the ground; the ground (:mod:`.ground`);
 - the motor: a DC motor as MuJoCo's stateless ``dcmotor`` law written as a ``general``
   actuator, ``tau = eta G (k / R) (V - k G omega)`` (identical to ``dcmotor`` with
@@ -113,9 +113,18 @@ def _inertial(body: Any, mass: float, com: Array, I_planar: float) -> None:
 
 
 def _capsules(body: Any, pts: list[Array], origin: Array, radius: float, rgba: list[float]) -> None:
+    """The link drawn as capsules between its points (visual only); two points in one place
+    (a foot on a pin) give no capsule, and a link all in one place is a sphere."""
+    drawn = 0
     for a, b in zip(pts, pts[1:] + pts[:1] if len(pts) > 2 else pts[1:], strict=False):
+        if np.linalg.norm(b - a) <= 1e-3 * radius:
+            continue  # MuJoCo refuses a capsule whose ends meet
         body.add_geom(type=_G.mjGEOM_CAPSULE, fromto=[*(a - origin), *(b - origin)], size=[radius, 0, 0],
                       contype=0, conaffinity=0, rgba=rgba, group=1)
+        drawn += 1
+    if not drawn:
+        body.add_geom(type=_G.mjGEOM_SPHERE, pos=[*(pts[0] - origin)], size=[radius, 0, 0], contype=0, conaffinity=0,
+                      rgba=rgba, group=1)
 
 
 # --- the machine and its pose ---------------------------------------------------------------
@@ -225,6 +234,17 @@ def _add_shafts_and_legs(spec: Any, chassis: Any, w: Walker, motor: IdealMotor |
     return feet
 
 
+def _negligible_body(leg_mass: float, pts: list[Array], leg_pts: Array) -> tuple[float, float]:
+    """(mass, in-plane inertia) of a link without mass: 1e-6 of its leg's mass (1 mg in a leg
+    without any), with the inertia of a bar of that mass as long as the link (as the whole leg,
+    for a link whose points are all in one place)."""
+    m = 1e-6 * leg_mass if leg_mass > 0 else 1e-6
+    L = max(float(np.linalg.norm(b - a)) for a in pts for b in pts)
+    if L <= 0:
+        L = float(np.ptp(leg_pts, axis=0).max())
+    return m, m * max(L, 1e-3) ** 2 / 12
+
+
 def _add_link(parent: Any, parent_origin: Array, leg: Leg, b: int, at: int, hinge: bool, P3: Array, C3: Array,
               props: Any, radius: float) -> tuple[Any, Array]:
     """Link ``b`` of ``leg`` as a body at its point ``at`` (on a hinge there if ``hinge``)."""
@@ -236,10 +256,8 @@ def _add_link(parent: Any, parent_origin: Array, leg: Leg, b: int, at: int, hing
         mb.add_joint(name=f"{leg.name}.{body.name}@{link.names[at]}", type=_J.mjJNT_HINGE, axis=[0, -1, 0])
     m = float(props.mass[b])
     I = float(props.inertia[b])
-    if m <= 0:
-        leg_mass = float(np.sum(props.mass))
-        L = float(np.linalg.norm(P3[body.points[1]] - P3[body.points[0]]))
-        m, I = 1e-6 * max(leg_mass, 1e-6), 1e-6 * max(leg_mass, 1e-6) * L * L / 12
+    if m <= 0:  # MuJoCo needs a mass and an inertia on every moving body: a negligible one
+        m, I = _negligible_body(float(np.sum(props.mass)), [P3[i] for i in body.points], P3)
     _inertial(mb, m, C3[b] - o, I)
     _capsules(mb, [P3[i] for i in body.points], o, radius, [0.2, 0.45, 0.8, 1])
     return mb, o
