@@ -179,3 +179,24 @@ def test_linkages_without_masses_or_with_a_foot_on_a_pin_export(at, links):
     d = mujoco.MjData(b.model)
     mujoco.mj_forward(b.model, d)
     assert np.abs(loop_errors(b, d)).max() < 1e-9
+
+
+def test_a_zero_width_joint_range_is_held_by_an_equality():
+    """Issue 24, item 6: a URDF joint with lower = upper (a locked joint) exports to an MJCF that
+    MuJoCo reads, and the joint stays where its range holds it while the arm falls under gravity."""
+    import re
+
+    from leglab.export.urdf import to_urdf
+    from leglab.io.urdf import from_urdf
+
+    text = to_urdf(leglab.load("puma560"))
+    first = re.search(r"<limit [^>]*/>", text).group(0)
+    text = text.replace(first, '<limit effort="0.0" velocity="0.0" lower="0.25" upper="0.25"/>', 1)
+    arm = from_urdf(text)
+    assert tuple(arm.qlim[0]) == (0.25, 0.25)
+    m = mujoco.MjModel.from_xml_string(to_mjcf(arm))
+    d = mujoco.MjData(m)
+    d.qpos[:] = 0.25 * (np.arange(m.nq) == 0)
+    for _ in range(500):
+        mujoco.mj_step(m, d)
+    assert abs(d.qpos[0] - 0.25) < 1e-3 and np.abs(d.qpos[1:]).max() > 1e-3  # held; the others fall

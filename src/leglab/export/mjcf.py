@@ -68,7 +68,10 @@ def chain_spec(model: SerialChain) -> Any:
                                   damping=float(g.viscous[i]), frictionloss=float(g.coulomb[i]),
                                   type=mujoco.mjtJoint.mjJNT_SLIDE if pris else mujoco.mjtJoint.mjJNT_HINGE)
         lo, hi = (float(v) for v in g.qlim[i])
-        if np.isfinite(lo) or np.isfinite(hi):
+        if lo == hi:  # a zero-width range (a URDF's lower = upper): MuJoCo's way to hold a joint is an equality
+            kw.update(limited=mujoco.mjtLimited.mjLIMITED_FALSE)
+            spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=g.joint_names[i], data=[lo] + [0.0] * 11)
+        elif np.isfinite(lo) or np.isfinite(hi):
             big = MAX_LENGTH if pris else 1e6
             kw.update(range=[max(lo, -big), min(hi, big)], limited=mujoco.mjtLimited.mjLIMITED_TRUE)
         else:
