@@ -13,6 +13,7 @@ from .dynamics import (
     mass_properties,
     simulate_crank,
 )
+from .gait import GaitMetrics, gait_metrics
 from .kinematics import FootPath, Kinematics, foot_path, kinematics, kinematics_numpy
 from .locks import check_full_rotation, lock_ranges  # exact: lock windows of any width and change points
 from .model import Body, Linkage, Step, StepKind
@@ -42,4 +43,6 @@ __all__ = [
     "simulate_crank",
     "forward_dynamics",
     "CrankMotion",
+    "GaitMetrics",
+    "gait_metrics",
 ]
