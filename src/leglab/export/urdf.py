@@ -96,7 +96,32 @@ def to_urdf(model: SerialChain, *, name: str | None = None) -> str:
     urdf = y.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
     from lxml import etree  # yourdfpy's own XML library
 
-    return str(etree.tostring(urdf.write_xml(), xml_declaration=True, pretty_print=True, encoding="utf-8").decode())
+    text = str(etree.tostring(urdf.write_xml(), xml_declaration=True, pretty_print=True, encoding="utf-8").decode())
+    _read_back(model, text)
+    return text
+
+
+def _read_back(model: SerialChain, text: str) -> None:
+    """The written text read by leglab's own reader must be the same chain: the same joints,
+    limits and names, and the same tool pose and mass matrix at a few configurations (to 1e-12
+    of their scale), or nothing is reported written."""
+    from ..chain import forward_kinematics, mass_matrix
+    from ..io.urdf import from_urdf
+
+    back = from_urdf(text)
+    same = (back.n == model.n and tuple(back.joint_names) == tuple(to_general(model).joint_names)
+            and bool(np.all(back.prismatic == model.prismatic))
+            and np.array_equal(np.clip(back.qlim, -1e300, 1e300), np.clip(model.qlim, -1e300, 1e300)))
+    if same:
+        lo, hi = np.clip(model.qlim[:, 0], -1.0, 1.0), np.clip(model.qlim[:, 1], -1.0, 1.0)
+        q = lo + (hi - lo) * np.array([[0.5], [0.1], [0.9], [0.37]])  # inside every range
+        T0, T1 = forward_kinematics(model, q), forward_kinematics(back, q)
+        M0, M1 = mass_matrix(model, q), mass_matrix(back, q)
+        scale_T = max(1.0, float(np.abs(T0).max()))
+        scale_M = max(1e-300, float(np.abs(M0).max()))
+        same = bool(np.abs(T1 - T0).max() <= 1e-12 * scale_T and np.abs(M1 - M0).max() <= 1e-12 * scale_M)
+    if not same:
+        raise ModelError(f"{model.name}: the URDF written does not read back as the same chain; not written")
 
 
 def _placement(T: Array) -> Array:
