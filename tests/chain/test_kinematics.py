@@ -267,3 +267,17 @@ def test_compiled_fk_and_jacobian_match_the_numpy_oracle(model, shape):
         T2, J2 = pose_and_jacobian(m, q)
         np.testing.assert_array_equal(T2, T)
         np.testing.assert_array_equal(J2, J)
+
+
+def test_complex_joint_values_and_empty_limits_are_refused():
+    """Issue 22, item 14: NumPy would drop the imaginary part with a warning; a lower limit of
+    +inf leaves a joint no value."""
+    import leglab
+    from leglab.chain import forward_kinematics, serial_chain
+    from leglab.errors import ModelError
+
+    puma = leglab.load("puma560")
+    with pytest.raises(ModelError, match="expected real numbers"):
+        forward_kinematics(puma, np.zeros(6) + 1j)
+    with pytest.raises(ModelError, match="leaves the joint no value"):
+        serial_chain(a=[0.1], qlim=[[np.inf, np.inf]])

@@ -360,3 +360,13 @@ def test_body_follows_a_slope():
         assert up.summary["peak_normal_force_N"] < 3 * flat_r.summary["peak_normal_force_N"]
         rise = up.series["body_y"][-1] - up.series["body_y"][0]
         assert rise == pytest.approx(np.tan(np.radians(5)) * up.summary["distance_walked_m"], rel=1e-9)
+
+
+def test_a_record_too_long_to_hold_is_refused_before_work():
+    """Issue 22, item 14: cycles=1e7 asked for a 53.6 GiB allocation."""
+    import leglab
+    from leglab.errors import ModelError
+    from leglab.rig import analyze
+
+    with pytest.raises(ModelError, match="samples; at most"):
+        analyze(leglab.load("jansen"), cycles=10_000_000)

@@ -229,6 +229,8 @@ def serial_chain(
         raise ModelError(f"qlim: expected shape ({n}, 2), got {lim.shape}")
     if np.any(np.isnan(lim)) or np.any(lim[:, 0] > lim[:, 1]):
         raise ModelError("qlim: each limit must be [lower, upper] with lower <= upper")
+    if np.any(lim[:, 0] == np.inf) or np.any(lim[:, 1] == -np.inf):
+        raise ModelError("qlim: a lower limit of +inf or an upper limit of -inf leaves the joint no value")
     m = vec(mass, "mass")
     if np.any(m < 0):
         raise ModelError("mass: must be non-negative")

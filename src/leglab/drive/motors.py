@@ -20,7 +20,24 @@ import numpy as np
 
 from ..errors import ModelError
 
-__all__ = ["IdealMotor", "DCMotor", "Motor"]
+__all__ = ["IdealMotor", "DCMotor", "Motor", "RANGES"]
+
+RANGES: dict[str, tuple[float, float]] = {
+    "rpm": (1e-3, 1e5),              # crank or motor speeds, rpm
+    "no_load_rpm": (1e-3, 1e6),
+    "stall_torque": (1e-9, 1e4),     # N m at the motor shaft: a micro motor to a large servo
+    "gear_ratio": (1e-2, 1e5),
+    "rotor_inertia": (0.0, 10.0),    # kg m^2
+    "voltage": (1e-3, 1e4),          # V
+}
+"""The range each motor parameter must lie in (SI units, rpm for speeds): beyond it no motor
+drives a walking machine, and the integration's numbers would overflow or lose all precision."""
+
+
+def _in_range(what: str, key: str, value: float) -> None:
+    lo, hi = RANGES[key]
+    if not lo <= value <= hi:
+        raise ModelError(f"{what}: {key} must be within [{lo:g}, {hi:g}], got {value:g}")
 
 
 @dataclass(frozen=True)
@@ -32,6 +49,7 @@ class IdealMotor:
     def __post_init__(self) -> None:
         if not (np.isfinite(self.rpm) and self.rpm > 0):
             raise ModelError(f"motor speed must be a positive number of rpm, got {self.rpm}")
+        _in_range("ideal motor", "rpm", self.rpm)
 
     @property
     def omega(self) -> float:
@@ -90,6 +108,8 @@ class DCMotor:
             raise ModelError("DC motor: efficiency must be in (0, 1] and rotor inertia >= 0")
         if not (np.isfinite(self.voltage) and self.voltage > 0):
             raise ModelError(f"DC motor: voltage must be positive, got {self.voltage}")
+        for key in ("stall_torque", "no_load_rpm", "gear_ratio", "rotor_inertia", "voltage"):
+            _in_range("DC motor", key, getattr(self, key))
 
     @property
     def no_load_omega(self) -> float:

@@ -308,6 +308,10 @@ def analyze(
                         series={k: np.asarray(v, float) for k, v in series.items()}, summary=summary)
 
 
+MAX_SAMPLES = 10_000_000
+"""The longest record :func:`analyze` makes (samples): some 40 series of float64 each."""
+
+
 def _check_inputs(model: Any, motor: Any, load: Any, cycles: Any, steps_per_cycle: Any) -> None:
     """Refuse what :func:`analyze` cannot run, with the reason."""
     if not isinstance(model, Linkage):
@@ -316,6 +320,9 @@ def _check_inputs(model: Any, motor: Any, load: Any, cycles: Any, steps_per_cycl
         raise ModelError("analyze: a recorded load is applied on the test rig at constant speed (IdealMotor)")
     if int(cycles) != cycles or cycles < 1 or int(steps_per_cycle) != steps_per_cycle or steps_per_cycle < 36:
         raise ModelError(f"cycles must be a whole number >= 1 and steps_per_cycle >= 36 (got {cycles}, {steps_per_cycle})")
+    if cycles * steps_per_cycle > MAX_SAMPLES:
+        raise ModelError(f"cycles x steps_per_cycle = {cycles * steps_per_cycle:.3g} samples; at most {MAX_SAMPLES:,} "
+                         "(about 3 GB of record)")
 
 
 def _setup(model: Linkage, load: Load) -> _Setup:
