@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._threads import run_parts, workers
-from ..errors import ModelError, quote
+from ..errors import ModelError
 from . import _kin_kernel
 from .model import Convention, SerialChain
 
@@ -38,12 +38,12 @@ Array = NDArray[np.float64]
 
 def check_q(model: SerialChain, q: ArrayLike, name: str = "q") -> Array:
     """Validate a joint array of shape ``(..., n)``: finite numbers, last axis ``n``."""
+    if np.iscomplexobj(q):  # NumPy would drop the imaginary part with only a warning
+        raise ModelError(f"{name}: expected real numbers, got complex values")
     try:
-        if np.iscomplexobj(q):  # NumPy would drop the imaginary part with only a warning
-            raise TypeError("complex")
         arr = np.asarray(q, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ModelError(f"{name}: expected real numbers, got {quote(q)}") from exc
+        raise ModelError(f"{name}: expected numbers, got {q!r}") from exc
     if arr.ndim == 0 or arr.shape[-1] != model.n:
         raise ModelError(
             f"{name}: expected {model.n} joint values (shape (..., {model.n})) for "
