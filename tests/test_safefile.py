@@ -239,7 +239,7 @@ def test_modes_follow_the_umask(tmp_path: Path, umask: int) -> None:
 @pytest.mark.parametrize("mode", [0o600, 0o640, 0o755])
 def test_an_existing_files_mode_is_kept(tmp_path: Path, mode: int) -> None:
     f = tmp_path / "f.txt"
-    f.write_text("old")
+    atomic_write(f, "old")  # a file leglab wrote: it may be replaced
     f.chmod(mode)
     atomic_write(f, "new")
     assert f.read_text() == "new" and stat.S_IMODE(f.stat().st_mode) == mode
@@ -266,7 +266,7 @@ def test_a_failed_write_leaves_no_temporary(tmp_path: Path, monkeypatch: pytest.
 
     monkeypatch.setattr(os, "replace", fail)
     with pytest.raises(LeglabError if isinstance(exc, OSError) else KeyboardInterrupt) as info:
-        atomic_write(f, "new")
+        atomic_write(f, "new", force=True)  # f was not written by leglab
     if isinstance(exc, OSError):
         assert str(info.value) == f"{f}: cannot write: Permission denied"
     assert f.read_text() == "old" and os.listdir(tmp_path) == ["f.txt"]
