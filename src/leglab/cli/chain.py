@@ -139,6 +139,7 @@ def derive(
     latex: Annotated[bool, typer.Option("--latex", help="Print the equations as LaTeX.")] = False,
     simplify: Annotated[bool, typer.Option("--simplify", help="trigsimp the entries (small chains).")] = False,
     output: Annotated[str | None, typer.Option("-o", "--output", help="Write the LaTeX to a file.")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
 ) -> None:
     """Derive M, C, G symbolically by the Euler-Lagrange method."""
     import time
@@ -153,7 +154,7 @@ def derive(
     if latex or output:
         text = eq.latex(simplify=simplify)
         if output:
-            atomic_write(output, text + "\n")
+            atomic_write(output, text + "\n", force=force)
             out.print(f"wrote {output} ({len(text.splitlines())} lines)")
         else:
             print(text)

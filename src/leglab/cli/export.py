@@ -75,6 +75,7 @@ def export(
     kerf: Annotated[str, typer.Option("--kerf", help="Cut sheet: the laser's kerf (mm); outlines grow and holes shrink "
                                       "by half of it.")] = "0.1",
     clearance: Annotated[str, typer.Option("--clearance", help="Cut sheet: gap between parts and to the edge (mm).")] = "3",
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
 ) -> None:
     """Files for other tools: a cut sheet (DXF/SVG), the foot path (CSV/DXF/SVG), MJCF, URDF.
 
@@ -92,7 +93,7 @@ def export(
                       "clearance_mm": _mm(clearance, "--clearance"), "legs": legs}
     elif legs is not None:
         raise ModelError("--legs: only for a cut sheet (dxf or svg without --foot-path)")
-    check_file_target(output)
+    check_file_target(output, force=force)
     m = _io().load(model)
     if kind == "csv" or foot_path:
         from ..export import footpath

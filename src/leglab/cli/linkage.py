@@ -59,6 +59,7 @@ def gait(
     plot_to: Annotated[str | None, typer.Option("--plot", help="Also draw the foot path with its stance: .png, .svg or .pdf.")]
     = None,
     json_out: JsonOpt = False,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
 ) -> None:
     """Gait metrics of the foot path: stroke, step height, duty factor, straightness, ..."""
     import numpy as np
@@ -67,7 +68,7 @@ def gait(
         from ..safefile import check_file_target
 
         plot.check_figure_path(plot_to)
-        check_file_target(plot_to)
+        check_file_target(plot_to, force=force)
     m = _linkage(_io().load(model), "gait")
     _lk().check_full_rotation(m)
     if stance not in ("band", "arc"):
@@ -109,6 +110,7 @@ def draw(
     q: Annotated[str | None, typer.Option("--q", help="Joint values of a serial chain, comma-separated (default 0).")] = None,
     deg: DegOpt = False,
     output: Annotated[str, typer.Option("-o", "--output", help="The figure: .png, .svg or .pdf.")] = "leg.png",
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
 ) -> None:
     """Draw a linkage at a crank angle with its foot path, or a serial chain at --q (3-D)."""
     import numpy as np
@@ -119,7 +121,7 @@ def draw(
     plot.check_figure_path(output)
     if not np.isfinite(angle):
         raise ModelError(f"--angle: expected a finite angle in degrees, got {angle}")
-    check_file_target(output)
+    check_file_target(output, force=force)
     loaded = _io().load(model)
     if isinstance(loaded, _ch().SerialChain):
         qv = _joint_values(loaded, q or ",".join(["0"] * loaded.n), deg)
@@ -152,6 +154,7 @@ def animate(
                                            "in joint space.")] = None,
     deg: DegOpt = False,
     fps: Annotated[int, typer.Option("--fps", help="Frames per second.")] = 24,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
 ) -> None:
     """Animate one crank revolution of a linkage, or a serial chain from --q to --to."""
     import numpy as np
@@ -164,7 +167,7 @@ def animate(
         raise ModelError(f"--frames: expected 2 to 2000, got {frames}")
     if not 1 <= fps <= 120:
         raise ModelError(f"--fps: expected 1 to 120, got {fps}")
-    check_file_target(output)
+    check_file_target(output, force=force)
     loaded = _io().load(model)
     if isinstance(loaded, _ch().SerialChain):
         if to is None:

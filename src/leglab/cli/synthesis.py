@@ -109,6 +109,7 @@ def synth(
     plot_to: Annotated[str | None, typer.Option("--plot", help="The figure (before and after): .png, .svg or .pdf "
                                                 "(default: beside the design, as .png).")] = None,
     json_out: JsonOpt = False,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
 ) -> None:
     """Dimensional synthesis: link lengths for the wanted gait and torque (--target), or a foot
     path through ordered points (--through)."""
@@ -124,14 +125,14 @@ def synth(
         raise ModelError(f"--method: expected de or nsga2, got {method!r}")
     if through is not None and method != "de":
         raise ModelError("--method nsga2 takes --target metrics (several objectives); a path has one error: use de")
-    check_file_target(output)
+    check_file_target(output, force=force)
     from ..plot import check_figure_path
 
     fig_path = Path(output).with_suffix(".png") if plot_to is None else Path(plot_to)
     check_figure_path(fig_path)
     if fig_path.resolve() == Path(output).resolve():
         raise ModelError(f"--plot {plot_to}: the figure would replace the design; give another file")
-    check_file_target(fig_path)
+    check_file_target(fig_path, force=force)
     loaded = _io().load(model)
     source, unit = _model_file(model)
     if through is not None:
@@ -310,6 +311,7 @@ def sweep(
     sampler: Annotated[str, typer.Option("--sampler", help="How --samples are drawn: uniform, sobol or lhs "
                                          "(space-filling).")] = "uniform",
     output: Annotated[str, typer.Option("-o", "--output", help="sweep.csv or .parquet (needs pyarrow)")] = "sweep.csv",
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
 ) -> None:
     """Evaluate many design variants (batched; Dask when asked) into a table."""
     import time
@@ -324,7 +326,7 @@ def sweep(
             import pyarrow  # noqa: F401
         except ImportError:
             raise ModelError("-o *.parquet needs pyarrow (pip install 'leglab[dask]'); or write .csv") from None
-    check_file_target(output)  # before the work: a directory or a missing folder fails now
+    check_file_target(output, force=force)  # before the work: a directory or a missing folder fails now
     if suffix == ".csv":
         from ..sweep import check_sidecar
 

@@ -25,6 +25,7 @@ def view(
     seed: Annotated[int, typer.Option("--seed", help="Seed of a random terrain.")] = 1,
     save: Annotated[str | None, typer.Option("--save", help="A linkage: where 'Save design as YAML' writes (a new name "
                                              "beside it if the file exists). Default: MODEL-design.yaml here.")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing --html file leglab did not write.")] = False,
 ) -> None:
     """Open a linkage, a serial chain or a walker in the browser (the URL is printed; Ctrl-C stops it).
 
@@ -38,7 +39,7 @@ def view(
     if not (math.isfinite(walk_seconds) and 0 < walk_seconds <= 600):
         raise ModelError(f"--walk-seconds: expected 0 to 600 s, got {walk_seconds}")
     if html is not None:
-        check_file_target(html)
+        check_file_target(html, force=force)
     if save is not None:
         check_file_target(save)
     m = _io().load(model)
