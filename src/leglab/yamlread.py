@@ -4,7 +4,9 @@ A mechanism file is small. Before anything is built from one, this reader refuse
 mechanism file needs and what can hang or exhaust a machine: more than ``MAX_BYTES`` of
 text, more than ``MAX_ITEMS`` values (estimated from the text, before parsing), NUL bytes,
 flow nesting deeper than ``MAX_DEPTH``, more than ``MAX_NODES`` values once aliases are
-expanded (an alias "bomb" is a few lines that expand to billions), keys given twice.
+expanded (an alias "bomb" is a few lines that expand to billions), an alias inside its own
+anchor (a value containing itself, which would expand without end), keys given twice. Merge
+keys (``<<: *base``) are read as YAML 1.1 defines them (the mapping's own keys win).
 Scalars follow YAML 1.2's core schema, not PyYAML's 1.1 one: ``1:20`` is the string "1:20"
 (not 80, base 60), ``yes``/``no``/``on``/``off`` are strings, only ``true``/``false`` are
 booleans, and an integer has at most 30 digits. libyaml's C parser is used where PyYAML
@@ -41,6 +43,8 @@ class _Loader(_Base):
     def construct_mapping(self, node: Any, deep: bool = False) -> Any:
         seen: dict[Any, Any] = {}
         for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue  # ``<<: *base``: merged by SafeConstructor.flatten_mapping (own keys win)
             key = self.construct_object(key_node, deep=deep)
             try:
                 dup = key in seen
@@ -77,10 +81,22 @@ def _flow_depth(text: str) -> int:
     return best
 
 
+class _Recursive(Exception):
+    """An alias inside its own anchor: a value that contains itself."""
+
+
 def _expanded_size(data: Any) -> int:
     """Values in ``data`` with every alias expanded (shared objects counted each time they
-    are reached), stopping as soon as the count passes the limit."""
+    are reached), stopping as soon as the count passes the limit.
+
+    Raises
+    ------
+    _Recursive
+        If a list or mapping contains itself (an alias inside its own anchor), which would
+        expand without end.
+    """
     memo: dict[int, int] = {}
+    open_: set[int] = set()  # on the current path from the root: reaching one again is a cycle
     stack: list[tuple[Any, bool]] = [(data, False)]
     while stack:
         obj, done = stack.pop()
@@ -89,14 +105,34 @@ def _expanded_size(data: Any) -> int:
             continue
         kids = list(obj.keys()) + list(obj.values()) if isinstance(obj, dict) else obj if isinstance(obj, list) else ()
         if not done:
+            if key in open_:
+                raise _Recursive
+            open_.add(key)
             stack.append((obj, True))
-            stack.extend((k, False) for k in kids if isinstance(k, (dict, list)) and id(k) not in memo)
+            for k in kids:
+                if isinstance(k, (dict, list)) and id(k) not in memo:
+                    if id(k) in open_:
+                        raise _Recursive
+                    stack.append((k, False))
             continue
+        open_.discard(key)
         total = 1 + sum(memo.get(id(k), 1) for k in kids)
         memo[key] = total
         if total > MAX_NODES:
             return total
     return memo.get(id(data), 1)
+
+
+def _syntax_problem(exc: yaml.YAMLError, text: str) -> str:
+    """PyYAML's problem, saying "tab" where a tab character is what it cannot read."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = str(getattr(exc, "problem", None) or str(exc).splitlines()[0])[:200]
+    if mark is not None and "\t" in text:
+        lines = text.splitlines()
+        line = lines[mark.line] if mark.line < len(lines) else ""
+        if "\t" in line[: mark.column + 1] and "tab" not in problem:
+            return f"{problem} (a tab character: YAML indents with spaces, not tabs)"
+    return problem
 
 
 def read(text: str, where: str) -> Any:
@@ -116,14 +152,16 @@ def read(text: str, where: str) -> Any:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         pos = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         what = "YAML error" if isinstance(exc, yaml.constructor.ConstructorError) else "YAML syntax error"
-        raise ModelError(f"{where}: {what}{pos}: {str(problem)[:200]}") from None
+        raise ModelError(f"{where}: {what}{pos}: {_syntax_problem(exc, text)}") from None
     except RecursionError:
         raise ModelError(f"{where}: nested too deeply") from None
     except (ValueError, OverflowError, MemoryError) as exc:
         raise ModelError(f"{where}: a value cannot be read: {str(exc)[:200]}") from None
-    size = _expanded_size(data)
+    try:
+        size = _expanded_size(data)
+    except _Recursive:
+        raise ModelError(f"{where}: an alias is used inside its own anchor (a value that contains itself)") from None
     if size > MAX_NODES:
         raise ModelError(f"{where}: more than {MAX_NODES:,} values once aliases are expanded (an alias bomb or a huge list)")
     return data
