@@ -13,10 +13,19 @@ leg of a few centimetres (5 cm to 2 m by default here) its amplitudes are millim
 for the roughest classes, and a class means something else at leg scale. ``scaled(f)``
 applies geometric similarity (lengths and heights times ``f``) to carry a profile between
 scales.
+
+Bounds, checked when a profile is made (before any simulator sees it): every parameter and
+sample is finite, heights are within ``HEIGHT_MAX`` (1000 m, far inside float32, whose
+overflow crashes MuJoCo), positions within ``LENGTH_MAX`` (1e6 m), a wavelength at least
+``WAVELENGTH_MIN``, seeds 0 to 2**63 - 1, and a terrain CSV is a regular file of at most
+``CSV_MAX_BYTES`` and ``CSV_MAX_ROWS`` rows, read with that byte limit.
 """
 
 from __future__ import annotations
 
+import os
+import re
+import stat
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -43,6 +52,16 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
+HEIGHT_MAX = 1e3
+"""Largest terrain height magnitude (m) accepted."""
+LENGTH_MAX = 1e6
+"""Largest terrain position or length magnitude (m) accepted."""
+WAVELENGTH_MIN = 1e-6
+"""Shortest sinusoid wavelength (m) accepted."""
+SEED_MAX = 2**63 - 1
+CSV_MAX_BYTES = 50_000_000
+CSV_MAX_ROWS = 1_000_000
+
 ISO8608_CLASSES = {c: 16e-6 * 4**k for k, c in enumerate("ABCDEFGH")}  # Gd(n0), m^3
 ISO_N0 = 0.1  # cycles/m
 
@@ -60,6 +79,9 @@ class Profile:
     params: tuple[float, ...] = ()
     x: Array | None = None
     h: Array | None = None
+
+    def __post_init__(self) -> None:
+        _check_bounds(self)
 
     def height(self, x: ArrayLike) -> Array:
         xa = np.asarray(x, dtype=float)
@@ -118,6 +140,33 @@ class Profile:
         return float(np.sqrt(np.mean((self.h - self.h.mean()) ** 2)))
 
 
+def _check_bounds(p: Profile) -> None:
+    """Refuse a profile whose numbers are not finite or out of the stated ranges."""
+    what = f"terrain {p.description}"
+    if not all(np.isfinite(p.params)):
+        raise ModelError(f"{what}: its parameters must be finite, got {p.params}")
+    heights = {"flat": p.params[:1], "step": p.params[1:2], "sinusoid": p.params[:1]}.get(p.kind, ())
+    lengths = {"slope": p.params[1:2], "step": (p.params[0], p.params[2]) if p.kind == "step" else (),
+               "sinusoid": p.params[1:2]}.get(p.kind, ())
+    if p.x is not None and p.h is not None:
+        if not (np.all(np.isfinite(p.x)) and np.all(np.isfinite(p.h))):
+            raise ModelError(f"{what}: contains NaN or infinite samples")
+        heights = (float(np.max(np.abs(p.h))) if p.h.size else 0.0,)
+        lengths = (float(np.max(np.abs(p.x))) if p.x.size else 0.0,)
+    if any(abs(v) > HEIGHT_MAX for v in heights):
+        raise ModelError(f"{what}: a height of {max(abs(v) for v in heights):.3g} m is out of range (at most {HEIGHT_MAX:g} m)")
+    if any(abs(v) > LENGTH_MAX for v in lengths):
+        raise ModelError(f"{what}: a length of {max(abs(v) for v in lengths):.3g} m is out of range (at most {LENGTH_MAX:g} m)")
+    if p.kind == "sinusoid" and not p.params[1] >= WAVELENGTH_MIN:
+        raise ModelError(f"{what}: wavelength {p.params[1]:.3g} m is too short (at least {WAVELENGTH_MIN:g} m)")
+
+
+def _check_seed(seed: int) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= SEED_MAX:
+        raise ModelError(f"terrain seed: seeds are integers 0 to 2**63-1, got {seed!r}")
+    return int(seed)
+
+
 def _smoothstep(u: Array) -> Array:
     u = np.clip(u, 0.0, 1.0)
     return u * u * (3 - 2 * u)
@@ -158,6 +207,8 @@ def step(x0: float, height: float, width: float = 0.0) -> Profile:
 def sinusoid(amplitude: float, wavelength: float, phase: float = 0.0) -> Profile:
     if not wavelength > 0:
         raise ModelError(f"sinusoid: wavelength must be positive, got {wavelength}")
+    if not (np.isfinite(amplitude) and abs(amplitude) <= HEIGHT_MAX):
+        raise ModelError(f"sinusoid: amplitude must be finite and at most {HEIGHT_MAX:g} m, got {amplitude:.3g} m")
     return Profile(
         "sinusoid",
         f"sinusoid amplitude {amplitude * 1000:.3g} mm, wavelength {wavelength * 1000:.3g} mm",
@@ -167,6 +218,7 @@ def sinusoid(amplitude: float, wavelength: float, phase: float = 0.0) -> Profile
 
 def uniform_random(amplitude: float, *, length: float = 10.0, dx: float = 0.01, seed: int = 0) -> Profile:
     """Heights drawn uniformly in ``[-amplitude, amplitude]`` every ``dx``, joined linearly."""
+    _check_seed(seed)
     x = _grid(length, dx)
     h = np.random.default_rng(seed).uniform(-amplitude, amplitude, x.size)
     return Profile("sampled", f"uniform random +-{amplitude * 1000:.3g} mm (seed {seed})", x=x, h=h)
@@ -186,7 +238,7 @@ def _spectral(
     k = np.arange(k0, k1 + 1)
     n = k * dn
     amp = np.sqrt(2.0 * gd(n) * dn)  # type: ignore[operator]
-    phase = np.random.default_rng(seed).uniform(0.0, 2 * np.pi, k.size)
+    phase = np.random.default_rng(_check_seed(seed)).uniform(0.0, 2 * np.pi, k.size)
     if method == "harmonic":
         h = np.zeros_like(x)
         for chunk in range(0, k.size, 256):
@@ -250,11 +302,42 @@ def fractal(
     return Profile("sampled", f"fractal H = {hurst:g}, RMS {rms * 1000:.3g} mm (seed {seed})", x=x, h=h)
 
 
+_UNDERSCORE_NUMBER = re.compile(r"(?<![\w.])[-+]?\d[\d.]*_[\d_.]*(?:[eE][-+]?[\d_]+)?(?![\w.])")
+
+
+def _csv_text(p: Path) -> str:
+    """The text of the terrain CSV ``p``: a regular file within the size limits, read with a
+    byte limit (a device, FIFO or endless file is refused without reading it whole)."""
+    try:
+        st = os.stat(p)
+        if not stat.S_ISREG(st.st_mode):
+            raise ModelError(f"{p}: not a regular file; a terrain CSV must be a file")
+        if st.st_size > CSV_MAX_BYTES:
+            raise ModelError(f"{p}: {st.st_size:,} bytes is too large for a terrain CSV (at most {CSV_MAX_BYTES:,})")
+        with open(p, "rb") as fh:
+            raw = fh.read(CSV_MAX_BYTES + 1)
+    except OSError as exc:
+        raise ModelError(f"{p}: cannot read a terrain CSV: {exc.strerror or exc}") from None
+    if len(raw) > CSV_MAX_BYTES:
+        raise ModelError(f"{p}: too large for a terrain CSV (at most {CSV_MAX_BYTES:,} bytes)")
+    text = raw.decode("utf-8", errors="replace")
+    if text.count("\n") > CSV_MAX_ROWS + 1:
+        raise ModelError(f"{p}: more than {CSV_MAX_ROWS:,} rows is too many for a terrain CSV")
+    if not text.strip():
+        raise ModelError(f"{p}: is empty; expected two columns x, h (m)")
+    if "_" in text:
+        for n, line in enumerate(text.splitlines(), 1):
+            if not line.lstrip().startswith("#") and (m := _UNDERSCORE_NUMBER.search(line)):
+                raise ModelError(f"{p}: line {n}: {m.group(0)!r}: a number may not contain underscores")
+    return text
+
+
 def from_csv(path: str | Path) -> Profile:
     """A profile from a CSV file of two columns, x and h in metres (a header line is allowed)."""
     p = Path(path)
+    text = _csv_text(p)
     try:
-        data = np.genfromtxt(p, delimiter=",", comments="#", invalid_raise=True)
+        data = np.genfromtxt(text.splitlines(), delimiter=",", comments="#", invalid_raise=True)
     except (OSError, ValueError) as exc:
         raise ModelError(f"{p}: cannot read a terrain CSV: {exc}") from None
     if data.ndim == 2 and np.isnan(data[0]).all():
@@ -295,9 +378,13 @@ def parse(spec: str, *, seed: int = 1) -> Profile:
     ``csv:FILE``."""
     parts = spec.strip().split(":")
     kind, args = parts[0].lower(), parts[1:]
+    if kind in ("rough", "iso8608", "random", "fractal"):
+        _check_seed(seed)
 
     def num(i: int, default: float | None = None) -> float:
         if i < len(args) and args[i] != "":
+            if "_" in args[i]:
+                raise ModelError(f"terrain {spec!r}: {args[i]!r}: a number may not contain underscores")
             try:
                 return float(args[i])
             except ValueError:
