@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from typing import Any, Literal
 
 import numpy as np
@@ -18,6 +19,18 @@ def _has_bool(v: Any) -> bool:
     return isinstance(v, bool) or (isinstance(v, (list, tuple)) and any(_has_bool(x) for x in v))
 
 
+_UNDERSCORED = re.compile(r"\s*[-+]?[\d.]*\d_[\d_.]*(?:[eE][-+]?[\d_]+)?\s*")
+
+
+def _underscored(v: Any, top: bool) -> str | None:
+    """A string such as ``'1_000'`` that Python's float() (and so pydantic) would read as a
+    number, inside a list or mapping value (or anywhere when the field takes no string)."""
+    if isinstance(v, str):
+        return v if not top and _UNDERSCORED.fullmatch(v) else None
+    items = v.values() if isinstance(v, dict) else v if isinstance(v, (list, tuple)) else ()
+    return next((u for x in items if (u := _underscored(x, False)) is not None), None)
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
@@ -30,6 +43,8 @@ class _Strict(BaseModel):
                 v = data.get(f.alias or name, data.get(name))
                 if v is not None and "bool" not in str(f.annotation) and _has_bool(v):
                     raise ValueError(f"{name}: expected a number or a name, not true/false")
+                if v is not None and (u := _underscored(v, "str" in str(f.annotation))) is not None:
+                    raise ValueError(f"{name}: {u!r} is not a number (a number may not contain underscores)")
         return data
 
 
