@@ -4,6 +4,7 @@ import pytest
 import leglab
 from leglab.errors import ModelError
 from leglab.io import atomic_write, loads
+from leglab.safefile import LEDGER
 
 GOOD = """
 kind: serial
@@ -77,7 +78,7 @@ def test_atomic_write_keeps_old_file_on_failure(tmp_path):
     with pytest.raises(TypeError):
         atomic_write(p, object())  # type: ignore[arg-type]
     assert p.read_text() == "old"
-    assert [x.name for x in tmp_path.iterdir()] == ["a.txt"]
+    assert [x.name for x in tmp_path.iterdir() if x.name != LEDGER] == ["a.txt"]  # no temporary left
 
 
 def test_gravity_is_si_whatever_the_length_unit():
