@@ -365,32 +365,41 @@ def _manifest_digests(target: Path) -> dict[str, tuple[int, str]] | None:
     return out
 
 
+def _listed_dirs(listed: dict[str, tuple[int, str]]) -> set[str]:
+    """Every folder (relative path) that holds a listed file."""
+    dirs: set[str] = set()
+    for rel in listed:
+        parts = rel.split("/")[:-1]
+        dirs.update("/".join(parts[: k + 1]) for k in range(len(parts)))
+    return dirs
+
+
+def _is_listed(full: Path, rel: str, listed: dict[str, tuple[int, str]]) -> bool:
+    """True if ``full`` is a regular file the manifest lists with its size and SHA-256."""
+    try:
+        st = os.lstat(full)
+        return rel in listed and stat.S_ISREG(st.st_mode) and st.st_size == listed[rel][0] and _digest(full) == listed[rel]
+    except OSError:
+        return False
+
+
 def _foreign(target: Path) -> str | None:
     """The first entry (relative path) in the report folder ``target`` that its manifest does
     not list with the same size and SHA-256; ``MANIFEST`` itself if there is no manifest of
-    leglab's; None if everything is leglab's."""
+    leglab's; None if everything is leglab's. Symbolic links are never followed."""
     listed = _manifest_digests(target)
     if listed is None:
         return MANIFEST
-    dirs = {p.rsplit("/", 1)[0] for p in listed if "/" in p}
-    dirs |= {d.rsplit("/", k)[0] for d in list(dirs) for k in range(1, d.count("/") + 1)}
-    for root, subdirs, files in os.walk(target, onerror=None):
+    dirs = _listed_dirs(listed)
+    for root, subdirs, files in os.walk(target):
         subdirs.sort()
-        for name in sorted(files) + [d for d in subdirs if os.path.islink(os.path.join(root, d))]:
+        links = [d for d in subdirs if os.path.islink(os.path.join(root, d))]  # os.walk lists, never enters them
+        for name in sorted(files) + links:
             rel = Path(root, name).relative_to(target).as_posix()
-            if rel == MANIFEST:
-                continue
-            full = Path(root, name)
-            try:
-                st = os.lstat(full)
-                ours = rel in listed and stat.S_ISREG(st.st_mode) and st.st_size == listed[rel][0] and _digest(full) == listed[rel]
-            except OSError:
-                ours = False
-            if not ours:
+            if rel != MANIFEST and not _is_listed(Path(root, name), rel, listed):
                 return rel
         for d in subdirs:
-            rel = Path(root, d).relative_to(target).as_posix()
-            if rel not in dirs and not os.path.islink(os.path.join(root, d)):
+            if (rel := Path(root, d).relative_to(target).as_posix()) not in dirs:
                 return rel + "/"
     return None
 
