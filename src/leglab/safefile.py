@@ -255,8 +255,8 @@ def atomic_write(path: str | os.PathLike[str], data: str | bytes, *, parents: bo
         if target.name in ("", ".", ".."):
             raise LeglabError(f"{target}: is a directory; give a file name" if target.is_dir() else
                               f"{target}: not a file name; give a file name")
-        mode = _check_existing(target, force)
         _ensure_parent(target, parents)
+        mode = _check_existing(target, force)
         _replace_file(target, data.encode("utf-8") if isinstance(data, str) else data, mode)
     except OSError as exc:
         raise _error(target, "cannot write", exc) from None
