@@ -8,6 +8,7 @@ import leglab
 from leglab.chain import forward_kinematics, link_frames, mass_matrix, serial_chain, to_general
 from leglab.errors import LeglabError, ModelError
 from leglab.export.mjcf import linkage_qpos, to_mjcf, write_mjcf
+from leglab.safefile import LEDGER
 from leglab.linkage import assemble
 
 from .strategies import chains
@@ -136,4 +137,4 @@ def test_walker_and_file_writing(tmp_path):
         to_mjcf("puma560")
     with pytest.raises(ModelError, match="takes no options"):
         to_mjcf(leglab.load("puma560"), dt=0.1)
-    assert [p.name for p in tmp_path.iterdir()] == ["w.xml"]
+    assert [p.name for p in tmp_path.iterdir() if p.name != LEDGER] == ["w.xml"]  # and leglab's ledger
