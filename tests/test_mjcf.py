@@ -8,8 +8,8 @@ import leglab
 from leglab.chain import forward_kinematics, link_frames, mass_matrix, serial_chain, to_general
 from leglab.errors import LeglabError, ModelError
 from leglab.export.mjcf import linkage_qpos, to_mjcf, write_mjcf
-from leglab.safefile import LEDGER
 from leglab.linkage import assemble
+from leglab.safefile import LEDGER
 
 from .strategies import chains
 
