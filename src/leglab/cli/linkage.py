@@ -59,6 +59,7 @@ def gait(
     plot_to: Annotated[str | None, typer.Option("--plot", help="Also draw the foot path with its stance: .png, .svg or .pdf.")]
     = None,
     json_out: JsonOpt = False,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
 ) -> None:
     """Gait metrics of the foot path: stroke, step height, duty factor, straightness, ..."""
     import numpy as np
@@ -67,7 +68,7 @@ def gait(
         from ..safefile import check_file_target
 
         plot.check_figure_path(plot_to)
-        check_file_target(plot_to)
+        check_file_target(plot_to, force=force)
 
     from ..io import load
     from ..linkage import assemble, check_full_rotation
@@ -114,6 +115,7 @@ def draw(
     q: Annotated[str | None, typer.Option("--q", help="Joint values of a serial chain, comma-separated (default 0).")] = None,
     deg: DegOpt = False,
     output: Annotated[str, typer.Option("-o", "--output", help="The figure: .png, .svg or .pdf.")] = "leg.png",
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
 ) -> None:
     """Draw a linkage at a crank angle with its foot path, or a serial chain at --q (3-D)."""
     import numpy as np
@@ -124,7 +126,7 @@ def draw(
     plot.check_figure_path(output)
     if not np.isfinite(angle):
         raise ModelError(f"--angle: expected a finite angle in degrees, got {angle}")
-    check_file_target(output)
+    check_file_target(output, force=force)
 
     from ..chain import SerialChain
     from ..io import load
@@ -162,6 +164,7 @@ def animate(
                                            "in joint space.")] = None,
     deg: DegOpt = False,
     fps: Annotated[int, typer.Option("--fps", help="Frames per second.")] = 24,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
 ) -> None:
     """Animate one crank revolution of a linkage, or a serial chain from --q to --to."""
     import numpy as np
@@ -174,7 +177,7 @@ def animate(
         raise ModelError(f"--frames: expected 2 to 2000, got {frames}")
     if not 1 <= fps <= 120:
         raise ModelError(f"--fps: expected 1 to 120, got {fps}")
-    check_file_target(output)
+    check_file_target(output, force=force)
 
     from ..chain import SerialChain
     from ..io import load
