@@ -435,6 +435,18 @@ def _check_replaceable(target: Path) -> None:
         raise LeglabError(f"{target}: is the current folder or contains it; leglab will not replace it (choose another --out)")
 
 
+NAME_MAX = 200
+"""The longest file or folder name leglab writes (bytes): file systems allow 255, and a
+temporary beside it needs a few more."""
+
+
+def _check_name_length(target: Path) -> None:
+    for part in target.parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise LeglabError(f"{str(target)[:60]}...: a name in this path is {len(os.fsencode(part))} bytes long; "
+                              f"at most {NAME_MAX}")
+
+
 def check_file_target(path: str | os.PathLike[str], *, parents: bool = False, force: bool = False) -> Path:
     """Fail early (before any work) if :func:`atomic_write` would refuse ``path``: a
     directory, an empty name, a missing parent folder, a symbolic link, FIFO or device, a
@@ -443,6 +455,7 @@ def check_file_target(path: str | os.PathLike[str], *, parents: bool = False, fo
     With ``force=True`` the path is remembered for this process, so the writes that follow
     (by any leglab writer) may replace the file there."""
     target = Path(path)
+    _check_name_length(target)
     if target.is_dir() and not target.is_symlink() or target.name in ("", ".", ".."):
         raise LeglabError(f"{target}: is a directory; give a file name")
     if not parents and not target.absolute().parent.is_dir():
@@ -461,6 +474,7 @@ def check_folder_target(target: str | os.PathLike[str], *, parents: bool = False
     a symbolic link, a folder holding anything leglab's manifest does not list, the current
     folder, or a missing parent. A report left aside by a killed run is put back first."""
     t = Path(os.path.abspath(target))
+    _check_name_length(t)
     _recover_aside(t)
     _check_replaceable(t)
     if not parents and not t.parent.is_dir():

@@ -60,6 +60,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         err.print("interrupted")
         return 130
+    except OSError as exc:  # the file system said no (full, read-only, a name too long, ...): one line
+        where = f"{exc.filename}: " if exc.filename else ""
+        err.print(f"error: {shorten(where + (exc.strerror or str(exc)))}", markup=False, highlight=False, soft_wrap=True)
+        return 2
     except Exception as exc:
         # Click's usage errors (an unknown option, a missing argument, a bad value) and its
         # Abort; told apart by what they carry, since Typer may bring its own copy of Click

@@ -161,12 +161,22 @@ class Termination:
 # --- the walk --------------------------------------------------------------------------------
 
 
+MAX_STEPS = 20_000_000
+"""The longest walk :func:`simulate` runs, in time steps (some 30 to 60 minutes here)."""
+
+
 def _check_run(dt: float, seconds: float, record_every: float) -> None:
     check_dt(dt)
     if not (np.isfinite(seconds) and 0 < seconds <= 3600):
         raise ModelError(f"seconds: expected a duration in (0, 3600] s, got {seconds}")
     if not (np.isfinite(record_every) and dt <= record_every <= max(seconds, dt)):
         raise ModelError(f"record_every: expected a period between dt and the duration, got {record_every}")
+    steps = seconds / dt
+    if steps < 10:
+        raise ModelError(f"seconds: {seconds:g} s is {steps:.3g} steps of dt = {dt:g} s; a walk needs at least 10")
+    if steps > MAX_STEPS:
+        raise ModelError(f"seconds / dt = {steps:.3g} steps, about {steps * 1e-4 / 3600:,.0f} h of computing for a "
+                         f"12-leg machine; at most {MAX_STEPS:.0e} steps (a larger dt, or a shorter walk)")
 
 
 def _walk_distance(machine: Walker | Linkage, motor: IdealMotor | DCMotor, seconds: float) -> float:

@@ -1,0 +1,46 @@
+"""Bounds before work and file-system refusals as one line (issue 22, items 8, 12, 16, 17)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from leglab.io import MODELS_DIR
+
+from .cli_helpers import run
+
+
+def _one_line(code: int, err: str) -> str:
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]
+
+
+@pytest.mark.parametrize(("args", "words"), [
+    (["--seconds", "0.001", "--dt", "0.005"], "a walk needs at least 10"),        # item 17: zero steps reported ok
+    (["--seconds", "3600", "--dt", "1e-6"], "steps"),                              # item 8: hours of work accepted
+])
+def test_a_walk_too_short_or_too_long_is_refused(capsys, args, words):
+    code, _, err = run(capsys, "walk", "mini_beest", *args)
+    assert words in _one_line(code, err)
+
+
+def test_a_file_name_too_long_is_one_line(capsys, tmp_path, monkeypatch):
+    """Item 12: 'File name too long' was an OSError traceback."""
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, "export", "jansen", "-o", "a" * 300 + ".dxf")
+    assert "at most 200" in _one_line(code, err)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_mjcf_mujoco_refuses_is_not_written(capsys, tmp_path, monkeypatch):
+    """Item 16: a zero-size foot geom gave a file MuJoCo refuses, with exit 0."""
+    monkeypatch.chdir(tmp_path)
+    text = (Path(MODELS_DIR) / "mini_beest.yaml").read_text(encoding="utf-8").replace("foot_radius: 3\n", "foot_radius: 1.0e-300\n")
+    assert "1.0e-300" in text
+    (tmp_path / "tiny.yaml").write_text(text, encoding="utf-8")
+    code, _, err = run(capsys, "export", "tiny.yaml", "-o", "t.xml")
+    assert "MuJoCo cannot read" in _one_line(code, err)
+    assert not (tmp_path / "t.xml").exists()
