@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import sys
 import threading
 from pathlib import Path
 from typing import Any
@@ -99,7 +100,7 @@ class Viewer:
         self.server = server
         self.host = host
         self.port = port
-        self.url = f"http://{host}:{port}/"
+        self.url = f"http://{_url_host(host)}:{port}/"
         self.note = note
         self.lock = threading.RLock()
         self._stop = threading.Event()
@@ -542,6 +543,41 @@ def _check_port(port: int) -> int:
     return int(port)
 
 
+def _url_host(host: str) -> str:
+    """The host as a browser on this machine reaches it: the loopback address for "every
+    address" (0.0.0.0, ::), IPv6 literals in brackets."""
+    if host in ("0.0.0.0", ""):
+        return "127.0.0.1"
+    if host == "::":
+        return "[::1]"
+    return f"[{host}]" if ":" in host else host
+
+
+def _check_host(host: str) -> tuple[str, str]:
+    """The host to listen on, checked before the server starts (a bind to an address not on
+    this machine, or a name that does not resolve, would otherwise wait forever); returns the
+    host and a warning for an address other machines can reach."""
+    import ipaddress
+    import socket
+
+    if not isinstance(host, str) or not host or len(host) > 253 or any(c.isspace() for c in host):
+        raise LeglabError(f"--host {str(host)[:60]!r}: expected an address of this machine (127.0.0.1, ::1, 0.0.0.0) or its name")
+    try:
+        infos = socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)
+    except (socket.gaierror, UnicodeError):
+        raise LeglabError(f"--host {host!r}: not an address, and not a name this machine resolves") from None
+    family, _, _, _, addr = infos[0]
+    where = str(addr[0])
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        try:
+            probe.bind((where, 0))
+        except OSError:
+            raise LeglabError(f"--host {host!r}: {where} is not an address of this machine") from None
+    ip = ipaddress.ip_address(where.split("%")[0])
+    warning = "" if ip.is_loopback else f"the viewer is reachable from the network at {host}; anyone there can use it"
+    return host, warning
+
+
 def serve(
     model: Any,
     *,
@@ -576,6 +612,7 @@ def serve(
     from ..walker.model import Walker
 
     port = _check_port(port)
+    host, exposed = _check_host(host)
     if not isinstance(model, (Linkage, SerialChain, Walker)):
         raise ModelError(f"cannot draw a {type(model).__name__}: the viewer shows a linkage, a serial chain or a walker")
     if isinstance(model, Walker) and walk is None:
@@ -603,5 +640,7 @@ def serve(
         server.stop()
         raise
     if not quiet:
+        if exposed:
+            print(f"leglab view: warning: {exposed}", file=sys.stderr, flush=True)
         print(f"leglab view: {viewer.url}" + (f" ({note})" if note else ""), flush=True)
     return viewer
