@@ -242,21 +242,53 @@ def run(
 def _run_dask(model: Linkage | Walker, names: list[str], chunks: list[Array], mets: list[str], steps: int, stance: str,
               scheduler: str | None, progress: Any) -> list[Any]:
     client, cluster = dask_client(scheduler)  # says which extra is missing, if Dask is
-    from dask.distributed import as_completed
-
     try:
         futures = [client.submit(_chunk_frame, model, names, c, mets, steps, stance, pure=False) for c in chunks]
-        index = {f.key: i for i, f in enumerate(futures)}
-        frames: list[Any] = [None] * len(futures)
-        for n, fut in enumerate(as_completed(futures)):
-            frames[index[fut.key]] = fut.result()
-            if progress is not None:
-                progress(n + 1, len(futures))
-        return frames
+        return dask_gather(client, futures, progress)
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+WORKERLESS_S = 60.0
+"""How long a Dask run waits with no worker on the scheduler before it gives up (s)."""
+
+
+def dask_gather(client: Any, futures: list[Any], progress: Any = None, *, workerless_s: float = WORKERLESS_S,
+                poll_s: float = 1.0) -> list[Any]:
+    """The futures' results in order, ``progress(done, total)`` as each finishes. Every wait is
+    bounded: a scheduler that has had no worker for ``workerless_s`` (none ever joined, or the
+    last one died and no other came) is a :class:`LeglabError`; a replacement worker that joins
+    in time lets the run finish."""
+    import time
+
+    from dask.distributed import wait
+
+    results: list[Any] = [None] * len(futures)
+    index = {f.key: i for i, f in enumerate(futures)}
+    pending, done_count, alone_since = set(futures), 0, None
+    while pending:
+        try:
+            done, pending = wait(pending, timeout=poll_s, return_when="FIRST_COMPLETED")
+        except TimeoutError:  # none finished within the poll
+            done = set()
+        for fut in done:
+            results[index[fut.key]] = fut.result()
+            done_count += 1
+            if progress is not None:
+                progress(done_count, len(futures))
+        if done:
+            alone_since = None
+            continue
+        if client.scheduler_info().get("workers"):
+            alone_since = None
+        elif alone_since is None:
+            alone_since = time.monotonic()
+        elif time.monotonic() - alone_since > workerless_s:
+            raise LeglabError(f"the Dask scheduler has had no worker for {workerless_s:g} s "
+                              f"({done_count} of {len(futures)} tasks done); start a worker, or run without --dask")
+    return results
 
 
 def with_units(df: Any) -> Any:
