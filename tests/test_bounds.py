@@ -44,3 +44,13 @@ def test_an_mjcf_mujoco_refuses_is_not_written(capsys, tmp_path, monkeypatch):
     code, _, err = run(capsys, "export", "tiny.yaml", "-o", "t.xml")
     assert "MuJoCo cannot read" in _one_line(code, err)
     assert not (tmp_path / "t.xml").exists()
+
+
+def test_a_name_with_a_control_character_is_refused(capsys, tmp_path, monkeypatch):
+    """Item 10: a leg name with a control character broke the MJCF writer (lxml's XMLSyntaxError)."""
+    monkeypatch.chdir(tmp_path)
+    text = (Path(MODELS_DIR) / "mini_beest.yaml").read_text(encoding="utf-8").replace("{name: L1,", '{name: "L1\\x01",', 1)
+    (tmp_path / "ctl.yaml").write_text(text, encoding="utf-8")
+    code, _, err = run(capsys, "export", "ctl.yaml", "-o", "x.xml")
+    assert "control character" in _one_line(code, err) and "legs[0]" in err
+    assert not (tmp_path / "x.xml").exists()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+import unicodedata
 from typing import Any, Literal
 
 import numpy as np
@@ -31,6 +32,18 @@ def _underscored(v: Any, top: bool) -> str | None:
     return next((u for x in items if (u := _underscored(x, False)) is not None), None)
 
 
+def _control_character(v: Any) -> str | None:
+    """The first control character (newlines aside) in a string, or in the strings of a list:
+    no file leglab writes (XML above all) can hold one."""
+    items = v if isinstance(v, list | tuple) else [v]
+    for item in items:
+        if isinstance(item, str):
+            for ch in item:
+                if unicodedata.category(ch) == "Cc" and ch not in "\n\r\t":
+                    return ch
+    return None
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
@@ -45,6 +58,8 @@ class _Strict(BaseModel):
                     raise ValueError(f"{name}: expected a number or a name, not true/false")
                 if v is not None and (u := _underscored(v, "str" in str(f.annotation))) is not None:
                     raise ValueError(f"{name}: {u!r} is not a number (a number may not contain underscores)")
+                if v is not None and (c := _control_character(v)) is not None:
+                    raise ValueError(f"{name}: contains the control character {c!r}; names and texts are printable")
         return data
 
 
