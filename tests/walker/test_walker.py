@@ -607,3 +607,32 @@ def test_independent_tracks_roll_the_body(mini):
     tracks = simulate(mini, seconds=1.5, dt=5e-4, terrain=(sinusoid(0.0, 1.0), rough))
     assert same.summary["status"] == tracks.summary["status"] == "ok"
     assert np.std(same.series["roll"]) < 1e-3 < np.std(tracks.series["roll"])
+
+
+def test_mujoco_warnings_are_collected_not_logged_into_the_users_folder(tmp_path, monkeypatch):
+    """Issue 22: MuJoCo wrote MUJOCO_LOG.TXT into the working folder on unstable walks; a run
+    MuJoCo warned about is reported `diverged` (simulate checks the list this collects)."""
+    import mujoco
+
+    from leglab.walker.simulate import _engine_warnings
+
+    monkeypatch.chdir(tmp_path)
+    m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><body><freejoint/><geom size='0.1'/></body></worldbody></mujoco>")
+    d = mujoco.MjData(m)
+    d.qpos[0] = np.nan
+    before = mujoco.get_mju_user_warning()
+    with _engine_warnings() as warned:
+        mujoco.mj_step(m, d)
+    assert warned and "QPOS" in warned[0]
+    assert mujoco.get_mju_user_warning() is before
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_body_beyond_physical_ranges_is_refused():
+    from leglab.errors import ModelError
+    from leglab.walker.model import Chassis
+
+    with pytest.raises(ModelError, match="inertia entries must be finite"):
+        Chassis(mass=0.15, size=(0.1, 0.1, 0.1), inertia=((1e300, 0, 0), (0, 1e300, 0), (0, 0, 1e300)))
+    with pytest.raises(ModelError, match="mass must be within"):
+        Chassis(mass=1e30, size=(0.1, 0.1, 0.1))

@@ -88,6 +88,19 @@ class Chassis:
     com: tuple[float, float, float] | None = None
     inertia: tuple[tuple[float, float, float], ...] | None = None
 
+    def __post_init__(self) -> None:
+        """Physical ranges (beyond them MuJoCo's integration overflows): mass up to 1e4 kg,
+        sizes and offsets up to 100 m, inertia entries up to 1e5 kg m^2."""
+        if not (np.isfinite(self.mass) and 0 < self.mass <= 1e4):
+            raise ModelError(f"body: mass must be within (0, 1e4] kg, got {self.mass:g}")
+        lengths = np.array([*self.size, *self.center, *(self.com or ())], float)
+        if not (np.isfinite(lengths).all() and np.abs(lengths).max() <= 100.0):
+            raise ModelError("body: size, centre and centre of mass must be finite and within 100 m")
+        if self.inertia is not None:
+            I = np.array(self.inertia, float)
+            if not (np.isfinite(I).all() and np.abs(I).max() <= 1e5):
+                raise ModelError(f"body: inertia entries must be finite and within 1e5 kg m^2, got up to {np.abs(I).max():g}")
+
     @property
     def com_point(self) -> Array:
         return np.array(self.center if self.com is None else self.com, float)

@@ -16,8 +16,9 @@ never an exception from the engine.
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -207,6 +208,19 @@ class _Parts:
     stop: Termination
 
 
+@contextlib.contextmanager
+def _engine_warnings() -> Iterator[list[str]]:
+    """MuJoCo's warnings during a run, collected (its default handler writes MUJOCO_LOG.TXT
+    into the user's working folder and prints); the previous handler is put back after."""
+    seen: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda msg: seen.append(str(msg)))
+    try:
+        yield seen
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
 def _run(m: Any, d: Any, p: _Parts, nsteps: int, every: int, seconds: float,
          progress: Callable[[float], None] | None) -> tuple[str, str]:
     """Step the walk to its end; returns (status, detail)."""
@@ -270,7 +284,10 @@ def simulate(
                    recorder=Recorder(b, nsteps // every + 1, electric), stop=Termination(b, d, mot, dt))
     parts.ledger.start(d)
     parts.recorder.record(d, float(d.qfrc_actuator[b.shaft_dof]))
-    status, detail = _run(m, d, parts, nsteps, every, seconds, progress)
+    with _engine_warnings() as warned:
+        status, detail = _run(m, d, parts, nsteps, every, seconds, progress)
+    if status == "ok" and warned:  # the engine saw the run go wrong: its figures are not to be trusted
+        status, detail = "diverged", f"MuJoCo warned: {warned[0][:200]}"
     dE = parts.ledger.finish(d)
     S, Fe = parts.recorder.series()
     summary = summarize(w, b.fixed, S, Fe, parts.ledger.work, parts.ledger.elec, dE, status, detail, settle=settle,
