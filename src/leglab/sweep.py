@@ -37,12 +37,21 @@ MAX_DESIGNS = 50_000_000  # one sweep's table: ~0.4 GB per parameter column at t
 DASK_ADDRESS = r"^(?:(?:tcp|tls|ws|wss)://)?[A-Za-z0-9.\-\[\]:]+:[0-9]{1,5}$"
 
 
+def check_dask_address(address: str) -> str:
+    """``address`` if it is ``local``, ``host:port`` or ``tcp://host:port`` with a port from 1 to
+    65535, else a :class:`ModelError` (before anything connects)."""
+    import re
+
+    if address != "local" and (not re.match(DASK_ADDRESS, address) or not 1 <= int(address.rsplit(":", 1)[1]) <= 65535):
+        raise ModelError(f"--dask {address[:80]!r}: expected 'local', host:port or tcp://host:port (port 1 to 65535)")
+    return address
+
+
 def dask_client(address: str | None) -> tuple[Any, Any]:
     """A ``dask.distributed`` client: a two-worker ``LocalCluster`` for ``None``/``"local"``,
     else the scheduler at ``address`` (``host:port`` or ``tcp://host:port``), every connection
     wait bounded (15 s in all); returns ``(client, cluster or None)``. A malformed address, a scheduler
     that does not answer or answers garbage is a :class:`LeglabError`."""
-    import re
 
     try:
         import dask
@@ -53,8 +62,7 @@ def dask_client(address: str | None) -> tuple[Any, Any]:
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
         return Client(cluster), cluster
     assert address is not None
-    if not re.match(DASK_ADDRESS, address):
-        raise ModelError(f"--dask {address[:80]!r}: expected 'local', host:port or tcp://host:port")
+    check_dask_address(address)
     import threading
 
     box: dict[str, Any] = {}

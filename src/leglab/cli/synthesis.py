@@ -340,13 +340,10 @@ def sweep(
         from .._extras import require
 
         require("dask", "--dask")
-    if dask is not None and dask != "local":
-        import re
+    if dask is not None:
+        from ..sweep import check_dask_address
 
-        from ..sweep import DASK_ADDRESS
-
-        if not re.match(DASK_ADDRESS, dask):
-            raise ModelError(f"--dask {dask[:80]!r}: expected 'local', host:port or tcp://host:port")
+        check_dask_address(dask)
 
     from rich.progress import Progress
 

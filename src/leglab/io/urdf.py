@@ -320,7 +320,9 @@ def _axis_frame(j: Any, label: str) -> Array:
     """``R_axis`` (4, 4): the rotation taking the placement's z onto the joint's axis."""
     ax = np.asarray(j.axis if j.axis is not None else [1.0, 0.0, 0.0], float)
     nrm = float(np.linalg.norm(ax))
-    if not np.isfinite(nrm) or nrm < 1e-12:
+    if not np.isfinite(nrm):
+        raise ModelError(f"{label}: joint {j.name!r}: its axis is not finite ({' '.join(str(v) for v in ax)})")
+    if nrm < 1e-12:
         raise ModelError(f"{label}: joint {j.name!r} has a zero axis")
     Ra = np.eye(4)
     Ra[:3, :3] = _axis_rotation(ax / nrm)
