@@ -29,7 +29,7 @@ def main() -> None:
             total += best
             s = r.summary
             rows.append([f"{terrain}_{name}", f"{best:.3f} s", f"{r.series['t'].size:,}", f"{1000 * s['torque_peak_Nm']:.1f}",
-                         f"{s['mean_crank_speed_rpm']:.2f}"])
+                         f"{s['crank_speed_mean_rpm']:.2f}"])
     rows.append(["all four", f"{total:.3f} s", "", "", ""])
     table("Motion analysis core, Jansen leg, 10 cycles x 3600 steps (target < 0.5 s each)",
           ["scenario", "time", "samples", "peak torque (N mm)", "mean crank rpm"], rows)

@@ -122,12 +122,12 @@ def test_clockwise_run_is_the_mirror_of_the_counter_clockwise_twin(motor, rough)
         scale = max(np.abs(B[k]).max(), 1e-12)
         np.testing.assert_allclose(A[k], sign * B[k], rtol=0, atol=1e-7 * scale, err_msg=k)
     sa, sb = a.summary, b.summary
-    for k in ("energy_per_cycle_J", "positive_work_per_cycle_J", "torque_peak_Nm", "mean_crank_speed_rpm", "cycles",
-              "mean_speed_mps", "peak_normal_force_N", "ground_work_J"):
+    for k in ("energy_per_cycle_J", "positive_work_per_cycle_J", "torque_peak_Nm", "crank_speed_mean_rpm", "cycles",
+              "mean_forward_speed_mps", "peak_normal_force_N", "ground_work_J"):
         assert sa[k] == pytest.approx(sb[k], rel=1e-7, abs=1e-12), k
     assert sa["torque_mean_Nm"] == pytest.approx(-sb["torque_mean_Nm"], rel=1e-7, abs=1e-12)
     assert sa["crank_sense"] == "clockwise" and sb["crank_sense"] == "counter-clockwise"
-    assert sa["mean_crank_speed_rpm"] > 0
+    assert sa["crank_speed_mean_rpm"] > 0
     # every joule is accounted for, turning either way
     assert abs(sa["energy_balance_residual_J"]) < 1e-3 * sa["positive_work_per_cycle_J"] * sa["cycles"]
     # and it walks the other way from the same leg turning counter-clockwise: towards +x

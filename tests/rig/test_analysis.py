@@ -135,7 +135,7 @@ def test_dc_motor_slows_under_load_and_energy_closes():
     j = leglab.load("jansen")
     light = analyze(j, motor=DCMotor(), load=ContactLoad(weight=0.5), cycles=3, steps_per_cycle=720)
     heavy = analyze(j, motor=DCMotor(), load=ContactLoad(weight=4.0), cycles=3, steps_per_cycle=720)
-    assert heavy.summary["mean_crank_speed_rpm"] < light.summary["mean_crank_speed_rpm"] < 60.0
+    assert heavy.summary["crank_speed_mean_rpm"] < light.summary["crank_speed_mean_rpm"] < 60.0
     for r in (light, heavy):
         s = r.summary
         assert abs(s["energy_balance_residual_J"]) < 1e-4 * s["positive_work_per_cycle_J"] * s["cycles"]
@@ -273,7 +273,7 @@ def test_cli_analyze_writes_the_report(capsys, tmp_path):
             "fig4_rough_ideal.png", "foot_path_terrain.png"} <= names
     s = json.loads((out / "summary.json").read_text())
     assert set(s) == {"flat_ideal", "flat_dc", "rough_ideal", "rough_dc"}
-    for k in ("torque_peak_Nm", "stroke_m", "step_height_m", "duty_factor", "energy_per_cycle_J", "mean_speed_mps"):
+    for k in ("torque_peak_Nm", "stroke_m", "step_height_m", "duty_factor", "energy_per_cycle_J", "mean_forward_speed_mps"):
         assert isinstance(s["flat_ideal"][k], float)
     header = (out / "flat_ideal.csv").read_text().splitlines()[0]
     assert header.startswith("t_s,crank_angle_rad") and "crank_torque_Nm" in header

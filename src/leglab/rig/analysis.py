@@ -27,8 +27,9 @@ force, the torques (:func:`_record`) and summarise (:func:`_summary`).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -39,28 +40,10 @@ from ..linkage import check_full_rotation, kinematics
 from ..linkage.dynamics import crank_torque, equivalent_inertia
 from ..linkage.gait import gait_metrics, stance_mask
 from ..linkage.model import Linkage
+from ..results import SeriesResult, Summary, SummaryRecord
 from ..terrain import HuntCrossley, Profile, flat
 
-__all__ = ["MotionResult", "SERIES_UNITS", "analyze"]
-
-
-@dataclass(frozen=True, eq=False)
-class MotionResult:
-    """Time series (``series``: name -> (T,) array, SI units in the names' docs) and a
-    ``summary`` (gait metrics, torque and energy figures), with what produced them."""
-
-    model: str
-    terrain: str
-    motor: str
-    load: str
-    series: dict[str, Array]
-    summary: dict[str, Any]
-
-    def to_frame(self) -> Any:
-        """The series as a pandas DataFrame."""
-        import pandas as pd
-
-        return pd.DataFrame(self.series)
+__all__ = ["RigResult", "MotionResult", "RigSummary", "SERIES_UNITS", "analyze"]
 
 
 SERIES_UNITS = {
@@ -71,6 +54,83 @@ SERIES_UNITS = {
     "body_x": "m", "body_y": "m", "terrain_height": "m", "ground_force_x": "N", "ground_force_y": "N", "normal_force": "N",
     "penetration": "m", "contact": "1", "crank_torque": "N m", "torque_ground": "N m", "motor_power": "W",
 }
+
+
+@dataclass(frozen=True)
+class RigSummary(SummaryRecord):
+    """The scalars of a run on the rig (SI): the gait (:func:`leglab.linkage.gait.gait_metrics`),
+    the crank torque, the motor's work per revolution and the energy balance, the body's
+    speed and distance, the foot's contact, a stall. ``torque_model_mismatch_Nm`` (a DC
+    motor only) is the largest gap between the torque the motor delivers and the one the
+    motion needs; ``contact_fraction`` the fraction of the time the foot is down. The keys
+    it shares with the walk's :class:`~leglab.walker.summary.WalkSummary` have the same
+    names; :attr:`RENAMED` maps the former ones."""
+
+    RENAMED: ClassVar[Mapping[str, str]] = {"mean_crank_speed_rpm": "crank_speed_mean_rpm",
+                                            "mean_speed_mps": "mean_forward_speed_mps"}
+    OMIT_IF_NONE: ClassVar[frozenset[str]] = frozenset({"torque_model_mismatch_Nm"})
+
+    model: str
+    stance_definition: str
+    stroke_m: float
+    stride_length_m: float
+    step_height_m: float
+    path_width_m: float
+    duty_factor: float
+    stance_straightness_rms_m: float
+    stance_speed_cv: float
+    min_transmission_angle_deg: float
+    duration_s: float
+    cycles: float
+    torque_peak_Nm: float
+    torque_max_Nm: float
+    torque_min_Nm: float
+    torque_mean_Nm: float
+    torque_rms_Nm: float
+    torque_ripple: float
+    energy_per_cycle_J: float
+    positive_work_per_cycle_J: float
+    ground_work_J: float
+    imposed_motion_work_J: float
+    energy_balance_residual_J: float
+    peak_power_W: float
+    crank_speed_mean_rpm: float
+    crank_sense: str
+    mean_forward_speed_mps: float
+    distance_walked_m: float
+    contact_fraction: float
+    peak_normal_force_N: float
+    stalled: bool
+    stalled_at_deg: float | None
+    torque_model_mismatch_Nm: float | None = None
+
+
+class RigSummaryMap(Summary):
+    """:attr:`RigResult.summary`: the dict of :class:`RigSummary`, old key names readable."""
+
+    RENAMED = RigSummary.RENAMED
+
+
+@dataclass(frozen=True, eq=False)
+class RigResult(SeriesResult):
+    """A run on the rig: time series (``series``: name -> (T,) array, in the units of
+    :data:`SERIES_UNITS`) and a ``summary`` (a :class:`RigSummaryMap` of the fields of
+    :class:`RigSummary`; ``summary_typed`` gives the typed form), with what produced them."""
+
+    SERIES_UNITS: ClassVar[Mapping[str, str]] = SERIES_UNITS
+    SUMMARY_MAP: ClassVar[type[Summary]] = RigSummaryMap
+    SUMMARY_TYPE: ClassVar[type[SummaryRecord]] = RigSummary
+
+    model: str
+    terrain: str
+    motor: str
+    load: str
+    series: dict[str, Array]
+    summary: dict[str, Any]
+
+
+MotionResult = RigResult
+"""The former name of :class:`RigResult` (the same class)."""
 
 
 def _start_x(v_body: float, foot_x: Array) -> float:
@@ -276,7 +336,7 @@ def analyze(
     cycles: int = 3,
     steps_per_cycle: int = 720,
     gravity: tuple[float, float] | None = None,
-) -> MotionResult:
+) -> RigResult:
     """Drive ``model`` for ``cycles`` crank revolutions over ``terrain`` and record it.
 
     Parameters
@@ -304,7 +364,7 @@ def analyze(
         drive = _drive_dc(model, terrain, motor, load, cycles, steps_per_cycle, g, setup)
     series, tau = _record(model, terrain, motor, load, g, setup, drive)
     summary = _summary(model, series, setup.gait, motor, drive.stalled_at, g, tau)
-    return MotionResult(model=model.name, terrain=terrain.description, motor=motor.describe(), load=load.describe(),
+    return RigResult(model=model.name, terrain=terrain.description, motor=motor.describe(), load=load.describe(),
                         series={k: np.asarray(v, float) for k, v in series.items()}, summary=summary)
 
 
@@ -500,9 +560,9 @@ def _summary(model: Linkage, s: dict[str, Array], gait: Any, motor: Motor, stall
         "imposed_motion_work_J": imposed,
         "energy_balance_residual_J": work + ground_work - (float(ke[1] - ke[0]) + dV),
         "peak_power_W": float(np.max(s["motor_power"])),
-        "mean_crank_speed_rpm": float(model.sense * np.mean(w) * 60 / (2 * np.pi)),  # along the crank's sense
+        "crank_speed_mean_rpm": float(model.sense * np.mean(w) * 60 / (2 * np.pi)),  # along the crank's sense
         "crank_sense": "counter-clockwise" if model.sense > 0 else "clockwise",
-        "mean_speed_mps": float(abs(s["body_x"][-1] - s["body_x"][0]) / max(t[-1] - t[0], 1e-300)),
+        "mean_forward_speed_mps": float(abs(s["body_x"][-1] - s["body_x"][0]) / max(t[-1] - t[0], 1e-300)),
         "distance_walked_m": float(abs(s["body_x"][-1] - s["body_x"][0])),
         "contact_fraction": float(np.mean(s["contact"])),
         "peak_normal_force_N": float(np.max(s["normal_force"])),

@@ -4,8 +4,8 @@
 foot) in preallocated arrays and fills one row per sample: the body's pose and rates, the
 crank's angle, speed and acceleration, the torque delivered to the legs, the motor's current
 and power, each foot's position, the ground's force on it, its slip speed and sinkage, and
-the stability margin and the loop-closure error. :class:`leglab.walker.mujoco.WalkResult`
-documents every name.
+the stability margin and the loop-closure error. :class:`leglab.walker.result.WalkResult`
+documents every name, :data:`leglab.walker.result.SERIES_UNITS` and ``FEET_UNITS`` their units.
 """
 
 from __future__ import annotations
@@ -20,15 +20,14 @@ from numpy.typing import NDArray
 from .build import Built, loop_errors
 from .ledger import Electric
 from .quasistatic import support_margin
+from .result import FEET_UNITS, SERIES_UNITS
 
 __all__ = ["Recorder", "SERIES", "FEET"]
 
 Array = NDArray[np.float64]
 
-SERIES = ("t", "x", "y", "z", "roll", "pitch", "yaw", "roll_rate", "pitch_rate", "yaw_rate", "vx", "vz", "crank_angle",
-          "crank_speed", "crank_accel", "motor_torque", "current", "electrical_power", "mechanical_power",
-          "feet_in_contact", "stability_margin", "loop_error")
-FEET = ("x", "y", "z", "force_x", "force_z", "normal_force", "friction_force", "slip_speed", "penetration", "contact")
+SERIES = tuple(SERIES_UNITS)
+FEET = tuple(FEET_UNITS)
 
 
 def _euler(quat: Array) -> tuple[float, float, float]:

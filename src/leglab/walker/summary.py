@@ -3,17 +3,20 @@
 :func:`summarize` reduces a walk's recorded series, its feet and its energy ledger to the
 scalars a report quotes (speed, cost of transport, torque, body motion, contact, loop error,
 the energy balance). :meth:`WalkSummary.to_dict` is the string-keyed dict
-:attr:`leglab.walker.mujoco.WalkResult.summary` holds (same keys, same order). No MuJoCo here.
+:attr:`leglab.walker.result.WalkResult.summary` holds (same keys, same order; the base is
+:class:`leglab.results.SummaryRecord`). No MuJoCo here.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
-from typing import Any
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..results import SummaryRecord
 from .model import Walker
 
 __all__ = ["WalkSummary", "EnergySummary", "summarize"]
@@ -22,7 +25,7 @@ Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class EnergySummary:
+class EnergySummary(SummaryRecord):
     """The walk's energy balance (J): the electrical side ``V i = R i^2 + gearbox + k i G omega``
     and the mechanical side (work in = change of mechanical energy + dissipation); the
     residuals close each balance (zero up to the integration error)."""
@@ -39,23 +42,25 @@ class EnergySummary:
     mechanical_residual_J: float
     electrical_residual_J: float
 
-    def to_dict(self) -> dict[str, float]:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
 
 @dataclass(frozen=True)
-class WalkSummary:
+class WalkSummary(SummaryRecord):
     """The scalars of a walk (SI; speeds after ``settle``); ``status`` is ``ok``, ``fell``,
-    ``stalled`` or ``diverged``, ``status_detail`` says when and why. ``contact_fraction``:
-    leg name -> fraction of the time its foot is down."""
+    ``stalled`` or ``diverged``, ``status_detail`` says when and why; ``model`` is the
+    machine's name. ``contact_fraction_by_leg``: leg name -> fraction of the time its foot is
+    down. The keys it shares with the rig's :class:`~leglab.rig.RigSummary` have the same
+    names; :attr:`RENAMED` maps the former ones."""
+
+    RENAMED: ClassVar[Mapping[str, str]] = {"walker": "model", "distance_m": "distance_walked_m",
+                                            "contact_fraction": "contact_fraction_by_leg"}
 
     status: str
     status_detail: str
-    walker: str
+    model: str
     duration_s: float
     mass_kg: float
     mean_forward_speed_mps: float
-    distance_m: float
+    distance_walked_m: float
     cost_of_transport: float
     mean_electrical_power_W: float
     energy_per_metre_J: float
@@ -71,26 +76,19 @@ class WalkSummary:
     min_stability_margin_m: float
     airborne_fraction: float
     feet_in_contact_min: int
-    contact_fraction: dict[str, float]
+    contact_fraction_by_leg: dict[str, float]
     slip_fraction: float
     max_penetration_m: float
     loop_error_max_m: float
     loop_error_max_rel: float
     energy: EnergySummary
 
-    def to_dict(self) -> dict[str, Any]:
-        """The summary as the dict :attr:`WalkResult.summary` holds (a fresh copy)."""
-        out: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(self)}
-        out["contact_fraction"] = dict(self.contact_fraction)
-        out["energy"] = self.energy.to_dict()
-        return out
-
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> WalkSummary:
-        """The inverse of :meth:`to_dict`."""
-        kw = dict(d)
-        kw["contact_fraction"] = dict(d["contact_fraction"])
-        kw["energy"] = EnergySummary(**d["energy"])
+    def from_dict(cls, d: Mapping[str, Any]) -> WalkSummary:
+        """The inverse of :meth:`~leglab.results.SummaryRecord.to_dict` (the former key names accepted)."""
+        kw = cls._fields_from(d)
+        kw["contact_fraction_by_leg"] = dict(kw["contact_fraction_by_leg"])
+        kw["energy"] = EnergySummary(**kw["energy"])
         return cls(**kw)
 
 
@@ -208,11 +206,11 @@ def summarize(w: Walker, fixed: bool, S: dict[str, Array], Fe: dict[str, Array],
     return WalkSummary(
         status=status,
         status_detail=detail,
-        walker=w.name,
+        model=w.name,
         duration_s=float(t[-1] - t[0]) if t.size > 1 else 0.0,
         mass_kg=w.total_mass,
         mean_forward_speed_mps=v,
-        distance_m=float(S["x"][-1] - S["x"][0]) if t.size else 0.0,
+        distance_walked_m=float(S["x"][-1] - S["x"][0]) if t.size else 0.0,
         cost_of_transport=p_el / (mg * v) if v > 0 and is_dc else float("nan"),
         mean_electrical_power_W=p_el,
         energy_per_metre_J=p_el / v if v > 0 else float("nan"),
@@ -228,7 +226,7 @@ def summarize(w: Walker, fixed: bool, S: dict[str, Array], Fe: dict[str, Array],
         min_stability_margin_m=_min_margin(S, late) if not fixed else float("nan"),
         airborne_fraction=airborne,
         feet_in_contact_min=down_min,
-        contact_fraction=contact,
+        contact_fraction_by_leg=contact,
         slip_fraction=_slip_fraction(Fe, late, v),
         max_penetration_m=pen_max,
         loop_error_max_m=loop_max,
