@@ -2,26 +2,25 @@
 
 A folder is built beside its destination and swapped in whole (:func:`leglab.safefile.write_folder`):
 an existing report is replaced whole or not at all, and a folder that leglab did not write is
-never replaced or emptied.
+never replaced or emptied. The results come from :mod:`leglab.studies` and the analyses;
+this module only writes them (CSV, JSON, figures): no physics here.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ._json import jsonable
-from .drive import RecordedLoad
 from .rig import SERIES_UNITS, MotionResult
 from .safefile import atomic_write, write_folder
 from .walker import Walker
 
-__all__ = ["write_report", "write_machine_report", "write_walk_report", "rig_load_from_walk"]
+__all__ = ["write_report", "write_machine_report", "write_walk_report"]
 
 
 def _write_summary(folder: Path, summary: Mapping[str, Any]) -> None:
@@ -69,24 +68,6 @@ def write_report(results: Mapping[str, MotionResult], out_dir: str | os.PathLike
         plot.save_figure(plot.foot_over_terrain(list(results.values()), list(results.keys())), str(tmp / f"foot_path_terrain.{fmt}"))
 
     return write_folder(out_dir, fill, parents=parents)
-
-
-def rig_load_from_walk(machine: Walker, walk: Any, leg: int = 0) -> RecordedLoad:
-    """The ground force one foot felt during a walk, as a load for the leg's test rig: the
-    world force (x, z) on the foot, taken into the leg's plane (mirrored legs flip x), as a
-    function of the leg's own crank angle unwrapped over the walk (sorted increasing)."""
-    w = machine
-    lg = w.legs[leg]
-    q = walk.series["crank_angle"]
-    psi = lg.linkage_angle(q, w.drive)
-    turns = np.floor(q / (2 * np.pi))
-    u = 2 * np.pi * turns + np.mod(psi, 2 * np.pi)
-    order = np.argsort(u, kind="stable")
-    u, keep = np.unique(u[order], return_index=True)
-    fx = lg.sign * walk.feet["force_x"][order, leg][keep]
-    fy = walk.feet["force_z"][order, leg][keep]
-    return RecordedLoad(angle=u - u[0], fx=fx, fy=fy,
-                        description=f"foot force of leg {lg.name} recorded walking on {walk.terrain}")
 
 
 def _walk_files(walks: Mapping[str, Any], terrains: Mapping[str, Any], folder: Path, *, title: str, gifs: bool,
@@ -142,3 +123,15 @@ def write_walk_report(walks: Mapping[str, Any], terrains: Mapping[str, Any], out
         _write_summary(tmp, summary)
 
     return write_folder(out_dir, fill)
+
+
+def __getattr__(name: str) -> Any:
+    """``rig_load_from_walk`` moved to :mod:`leglab.studies` (it builds a load from a walk: physics,
+    not report writing); the old name answers for one release with a warning."""
+    if name == "rig_load_from_walk":
+        warnings.warn("leglab.report.rig_load_from_walk is deprecated; use leglab.studies.rig_load_from_walk",
+                      DeprecationWarning, stacklevel=2)
+        from .studies import rig_load_from_walk
+
+        return rig_load_from_walk
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

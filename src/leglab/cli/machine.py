@@ -41,13 +41,6 @@ def _motors(spec: str, rpm: float | None) -> list[tuple[str, Any]]:
     return out
 
 
-def _terrain_key(spec: str) -> str:
-    key = "".join(c if c.isalnum() else "-" for c in spec.split(":", 1)[0] if spec)
-    rest = spec.split(":", 1)[1] if ":" in spec else ""
-    tail = "".join(c if c.isalnum() or c == "." else "-" for c in rest)
-    return (key + ("-" + tail if tail else "")).strip("-")
-
-
 def _walk_motor(spec: str | None, default: Any) -> Any:
     if spec is None:
         return default
@@ -89,12 +82,9 @@ def analyze(
     import numpy as np
     from rich.progress import Progress
 
-    from ..drive import IdealMotor, PrescribedLoad
-    from ..report import rig_load_from_walk, write_machine_report
-    from ..rig import analyze as run_rig
+    from ..report import write_machine_report
     from ..safefile import check_folder_target
-    from ..terrain import parse
-    from ..walker.simulate import simulate
+    from ..studies import main_job
 
     fmt = _figure_format(figures)
 
@@ -107,23 +97,14 @@ def analyze(
         raise ModelError(f"--seconds: expected 0.5 to 600 s, got {seconds}")
     if not (np.isfinite(rpm) and rpm > 0):
         raise ModelError(f"--rpm: the crank speed must be positive, got {rpm}")
-    rough_p = parse(rough, seed=seed)
-    rkey = _terrain_key(rough)
-    terrains = {"flat": None, rkey: rough_p}
-    walks = {}
     with Progress(console=err, transient=True) as bar:
-        task = bar.add_task(f"{w.name}: walking", total=len(terrains) + 1)
-        for key, prof in terrains.items():
-            bar.update(task, description=f"{w.name}: walking on {key} (MuJoCo)")
-            walks[key] = simulate(w, terrain=prof, seconds=seconds)
-            bar.advance(task)
-        bar.update(task, description="the leg on its test rig")
-        leg = w.rig_leg(0)  # turning as it does in the machine
-        rig = {"flat_ideal": run_rig(leg, motor=IdealMotor(rpm=rpm), load=PrescribedLoad(mean=0.0), cycles=5),
-               f"{rkey}_ideal": run_rig(leg, motor=IdealMotor(rpm=rpm), load=rig_load_from_walk(w, walks[rkey]), cycles=5)}
+        task = bar.add_task(f"{w.name}: walking", total=1.0)
+        job = main_job(w, rough=rough, seconds=seconds, rpm=rpm, seed=seed,
+                       progress=lambda what, done: bar.update(task, description=what, completed=0.9 * done))
         bar.update(task, description="writing the report")
-        folder = write_machine_report(rig, walks, terrains, target, machine=w, parents=out_dir is None, fmt=fmt)
-        bar.advance(task)
+        folder = write_machine_report(job.rig, job.walks, job.terrains, target, machine=w, parents=out_dir is None, fmt=fmt)
+        bar.update(task, completed=1.0)
+    walks, rig, leg = job.walks, job.rig, job.rig_leg
     if json_out:
         _dump({"report": str(folder), "machine": {k: r.summary for k, r in walks.items()},
                "rig": {k: r.summary for k, r in rig.items()}})
@@ -165,11 +146,9 @@ def drag_leg(
     import numpy as np
     from rich.progress import Progress
 
-    from ..drive import ContactLoad
     from ..report import write_report
-    from ..rig import analyze as run_analysis
     from ..safefile import check_folder_target
-    from ..terrain import parse
+    from ..studies import drag_leg as drag_leg_study
 
     fmt = _figure_format(figures)
 
@@ -181,17 +160,12 @@ def drag_leg(
     check_full_rotation(m)
     if rpm is not None and not (np.isfinite(rpm) and rpm > 0):
         raise ModelError(f"--rpm: the crank speed must be positive, got {rpm}")
-    terrains = [(_terrain_key(t.strip()), parse(t.strip(), seed=seed)) for t in terrain.split(",") if t.strip()]
     motors = _motors(motor, rpm)
-    load_ = ContactLoad(weight=weight)
-    results = {}
     with Progress(console=err, transient=True) as bar:
-        task = bar.add_task(f"{m.name}: analysing", total=len(terrains) * len(motors))
-        for tk, prof in terrains:
-            for mk, mot in motors:
-                bar.update(task, description=f"{m.name}: {tk}, {mk} motor")
-                results[f"{tk}_{mk}"] = run_analysis(m, terrain=prof, motor=mot, load=load_, cycles=cycles, steps_per_cycle=steps)
-                bar.advance(task)
+        task = bar.add_task(f"{m.name}: analysing", total=1.0)
+        study = drag_leg_study(m, terrain, motors, weight=weight, cycles=cycles, steps=steps, seed=seed,
+                               progress=lambda what, done: bar.update(task, description=what, completed=done))
+        results = study.results
         bar.update(task, description="writing the report")
         folder = write_report(results, out_dir or f"out/{m.name}", parents=out_dir is None, fmt=fmt)
     t = Table(title=f"{m.name}: torque in N·mm, energy per cycle in mJ, speeds in rpm and mm/s")
@@ -200,8 +174,8 @@ def drag_leg(
     for name, r in results.items():
         s = r.summary
         t.add_row(name, f"{1000 * s['torque_peak_Nm']:.1f}", f"{1000 * s['torque_rms_Nm']:.1f}",
-                  f"{1000 * s['energy_per_cycle_J']:.2f}", f"{s['mean_crank_speed_rpm']:.2f}",
-                  f"{1000 * s['mean_speed_mps']:.1f}")
+                  f"{1000 * s['energy_per_cycle_J']:.2f}", f"{s['crank_speed_mean_rpm']:.2f}",
+                  f"{1000 * s['mean_forward_speed_mps']:.1f}")
     out.print(t)
     s0 = next(iter(results.values())).summary
     out.print(f"gait: stroke {1000 * s0['stroke_m']:.1f} mm, step height {1000 * s0['step_height_m']:.1f} mm, "
@@ -239,8 +213,7 @@ def walk(
     import numpy as np
     from rich.progress import Progress
 
-    from ..terrain import parse
-    from ..walker.simulate import simulate
+    from ..studies import walks
 
     fmt = _figure_format(figures)
 
@@ -260,31 +233,18 @@ def walk(
         from ..safefile import check_folder_target
 
         check_folder_target(out_dir)
-    profiles: list[Any] = [parse(terrain, seed=seed + k) for k in range(seeds)]
-    if right is not None:
-        profiles = [(p, parse(right, seed=seed + 1000 + k)) for k, p in enumerate(profiles)]
     gnd = _ground(ground_preset)
-    if seeds > 1 and dask is not None:
-        results = _walk_dask(w, profiles, mot, seconds, dt, gnd, dask)
-    else:
-        results = []
-        with Progress(console=err, transient=True) as bar:
-            task = bar.add_task(f"{w.name}: walking", total=seeds * seconds)
-            for k, prof in enumerate(profiles):
-                done = k * seconds
-
-                def tick(frac: float, done: float = done) -> None:
-                    bar.update(task, completed=done + frac * seconds)
-
-                results.append(simulate(w, terrain=prof, motor=mot, seconds=seconds, dt=dt, ground_preset=gnd,
-                                        progress=tick))
+    with Progress(console=err, transient=True, disable=seeds > 1 and dask is not None) as bar:
+        task = bar.add_task(f"{w.name}: walking", total=1.0)
+        study = walks(w, terrain, right=right, seeds=seeds, seed=seed, motor=mot, seconds=seconds, dt=dt,
+                      ground_preset=gnd, dask=dask,
+                      progress=lambda what, done: bar.update(task, completed=done))
+    results = study.results
     rows = {(f"seed {seed + k}" if seeds > 1 else "walk"): r.summary for k, r in enumerate(results)}
     if out_dir is not None:
         from ..report import write_walk_report
 
-        names = [f"seed{seed + k}" if seeds > 1 else "walk" for k in range(seeds)]
-        folder = write_walk_report(dict(zip(names, results, strict=True)), dict(zip(names, profiles, strict=True)), out_dir,
-                                   machine=w, fmt=fmt)
+        folder = write_walk_report(study.walks, study.terrains, out_dir, machine=w, fmt=fmt)
         out.print(f"wrote {folder}/")
     if json_out:
         _dump(rows if seeds > 1 else rows["walk"])
@@ -319,18 +279,3 @@ def _ground(spec: str) -> Any:
     if len(vals) not in (2, 3):
         raise ModelError("--ground: give a preset (hard_floor, grass, loose_soil) or MU:TIMECONST_S[:DAMPRATIO]")
     return Ground("custom", mu=float(vals[0]), timeconst=float(vals[1]), dampratio=float(vals[2]) if len(vals) == 3 else 1.0)
-
-
-def _walk_dask(w: Any, profiles: list[Any], mot: Any, seconds: float, dt: float, ground_preset: Any, address: str) -> list[Any]:
-    from ..sweep import dask_client
-    from ..walker.simulate import simulate
-
-    client, cluster = dask_client(address)
-    try:
-        futures = [client.submit(simulate, w, terrain=p, motor=mot, seconds=seconds, dt=dt, ground_preset=ground_preset,
-                                 pure=False) for p in profiles]
-        return list(client.gather(futures))
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()

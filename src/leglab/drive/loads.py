@@ -79,7 +79,7 @@ class RecordedLoad:
     """A recorded ground force on the foot, ``(fx, fy)`` N in the leg's plane, as a function of
     the crank angle ``angle`` (rad, increasing, unwrapped over several turns): for example the
     force the foot felt while the machine walked over rough ground (see
-    :func:`leglab.report.rig_load_from_walk`). Outside the record it repeats periodically."""
+    :func:`leglab.studies.rig_load_from_walk`). Outside the record it repeats periodically."""
 
     angle: Array
     fx: Array
