@@ -18,13 +18,13 @@ from typing import TYPE_CHECKING, Any
 from .errors import AssemblyError, ConvergenceError, LeglabError, ModelError, UnreachableError
 
 if TYPE_CHECKING:
-    from . import chain, drive, export, io, linkage, mobility, plot, report, rig, sweep, synthesis, terrain, walker
+    from . import chain, drive, export, io, linkage, mobility, plot, report, results, rig, studies, sweep, synthesis, terrain, walker
     from .io import list_models, load, save
 
 __version__ = "0.1.0"
 
 _SUBPACKAGES = ("chain", "linkage", "mobility", "drive", "rig", "synthesis", "sweep", "terrain", "walker", "io", "plot",
-                "report", "export",
+                "report", "export", "results", "studies",
                 "motion")  # deprecated (leglab.rig, leglab.drive): still reachable, left out of __all__
 _FROM_IO = ("load", "save", "list_models")
 
@@ -45,6 +45,8 @@ __all__ = [
     "plot",
     "report",
     "export",
+    "results",
+    "studies",
     "LeglabError",
     "ModelError",
     "AssemblyError",
