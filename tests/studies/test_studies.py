@@ -39,11 +39,6 @@ def _same_rig(a, b) -> bool:
 
 
 @pytest.fixture(scope="module")
-def mini():
-    return leglab.load("mini_beest")
-
-
-@pytest.fixture(scope="module")
 def serial(mini):
     seen: list[tuple[str, float]] = []
     job = studies.main_job(mini, seconds=0.5, workers=1, progress=lambda what, done: seen.append((what, done)))
