@@ -83,15 +83,16 @@ def _walk_one(walker: Walker, prof: Any, mot: Any, seconds: float, dt: float, gn
 
 def _walk_dask(w: Walker, profiles: list[Any], mot: Any, seconds: float, dt: float, ground_preset: Any,
                address: str) -> list[WalkResult]:
-    """The walks as tasks on a Dask cluster (``local`` starts one), gathered in order."""
-    from ..sweep import dask_client
+    """The walks as tasks on a Dask cluster (``local`` starts one), gathered in order; every
+    wait bounded (:func:`leglab.sweep.dask_gather`)."""
+    from ..sweep import dask_client, dask_gather
     from ..walker.simulate import simulate
 
     client, cluster = dask_client(address)
     try:
         futures = [client.submit(simulate, w, terrain=p, motor=mot, seconds=seconds, dt=dt, ground_preset=ground_preset,
                                  pure=False) for p in profiles]
-        return list(client.gather(futures))
+        return dask_gather(client, futures)
     finally:
         client.close()
         if cluster is not None:
