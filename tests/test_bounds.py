@@ -54,3 +54,24 @@ def test_a_name_with_a_control_character_is_refused(capsys, tmp_path, monkeypatc
     code, _, err = run(capsys, "export", "ctl.yaml", "-o", "x.xml")
     assert "control character" in _one_line(code, err) and "legs[0]" in err
     assert not (tmp_path / "x.xml").exists()
+
+
+@pytest.mark.parametrize(("args", "words"), [
+    (["--samples", "50000000"], "h on this machine (more than 1 h)"),   # item 8: hours of work accepted
+    (["--samples", "64", "--steps", "10000000"], "steps a whole number from 16 to 36,000"),   # item 11: MemoryError
+])
+def test_a_sweep_too_big_is_refused_with_its_estimate(capsys, tmp_path, monkeypatch, args, words):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, "sweep", "jansen", "--vary", "BC=38mm:45mm", *args, "-o", "s.csv")
+    assert words in _one_line(code, err)
+
+
+def test_a_sweep_in_small_batches_gives_the_same_table():
+    """A long crank-angle resolution shrinks the batches (memory), never the results."""
+    import leglab
+    from leglab import sweep
+
+    j = leglab.load("jansen")
+    kw = dict(vary={"BC": (0.040, 0.043)}, samples=12, seed=3, metrics=["stroke", "duty_factor"], steps=720)
+    a, b = sweep.run(j, chunk_size=5, **kw), sweep.run(j, chunk_size=20_000, **kw)
+    assert a.equals(b)

@@ -33,6 +33,19 @@ __all__ = ["run", "design_points", "evaluate", "write", "METRICS"]
 Array = NDArray[np.float64]
 METRICS = tuple(f for f in GaitMetrics.__dataclass_fields__ if f not in ("ok", "stance", "direction"))
 SAMPLERS = ("uniform", "sobol", "lhs")
+MAX_STEPS = 36_000  # crank angles per turn: 0.01 degree
+CHUNK_SAMPLES = 7_200_000  # designs x angles in one batch (the default 20,000 x 360)
+# wall seconds per design and crank angle, a linkage and a walker (all metrics): measured on the
+# project's 2-core machine (20,000 Jansen designs in 2.3 s, 2,000 Strandbeest designs in 1.4 s)
+SECONDS_PER_DESIGN_ANGLE = {False: 3e-7, True: 2e-6}
+
+
+def estimate_seconds(designs: int, steps: int, walker: bool = False) -> float:
+    """The wall time a sweep of ``designs`` at ``steps`` crank angles takes here (an estimate
+    from this machine's benchmark; it scales with the product)."""
+    return designs * steps * SECONDS_PER_DESIGN_ANGLE[walker]
+
+
 MAX_DESIGNS = 50_000_000  # one sweep's table: ~0.4 GB per parameter column at this size
 DASK_ADDRESS = r"^(?:(?:tcp|tls|ws|wss)://)?[A-Za-z0-9.\-\[\]:]+:[0-9]{1,5}$"
 
@@ -198,6 +211,7 @@ def run(
     stance: str = "band",
     progress: Any = None,
     sampler: str = "uniform",
+    max_hours: float = 1.0,
 ) -> Any:
     """Evaluate many variants of ``model``; returns a DataFrame, one row per variant.
 
@@ -208,6 +222,8 @@ def run(
         ``samples`` draws (seeded by ``seed``)
     sampler : how ``samples`` are drawn: ``"uniform"``, ``"sobol"`` or ``"lhs"`` (space-filling,
         ``scipy.stats.qmc``)
+    max_hours : a sweep estimated (:func:`estimate_seconds`) to take longer is refused before
+        any work, with the estimate
     metrics : GaitMetrics field names; all of them by default (for a walker, whose leg's
         dimensions are varied, also ``stability_margin``, ``body_heave``, ``body_pitch`` and
         ``feet_in_contact_min``: the quasi-static metrics over a turn on flat ground)
@@ -228,12 +244,17 @@ def run(
         raise ModelError(f"stance: expected 'band' or 'arc', got {stance!r}")
     if backend not in ("local", "dask"):
         raise ModelError(f"backend: expected 'local' or 'dask', got {backend!r}")
-    if int(chunk_size) != chunk_size or chunk_size < 1 or steps < 16:
-        raise ModelError("chunk_size must be a positive whole number and steps >= 16")
+    if int(chunk_size) != chunk_size or chunk_size < 1 or int(steps) != steps or not 16 <= steps <= MAX_STEPS:
+        raise ModelError(f"chunk_size must be a positive whole number and steps a whole number from 16 to {MAX_STEPS:,}")
+    chunk_size = max(1, min(int(chunk_size), CHUNK_SAMPLES // int(steps)))  # a batch's arrays stay ~100 MB
     leg = model.legs[0].linkage if isinstance(model, Walker) else model
     if isinstance(model, Walker) and any(lg.linkage is not leg for lg in model.legs):
         raise ModelError(f"{model.name}: a sweep varies the one leg design that every leg shares")
     names, pts = design_points(leg, vary, grid=grid, samples=samples, seed=seed, sampler=sampler)
+    hours = estimate_seconds(len(pts), int(steps), isinstance(model, Walker)) / 3600
+    if hours > max_hours:
+        raise ModelError(f"{len(pts):,} designs x {int(steps)} crank angles: about {hours:.1f} h on this machine "
+                         f"(more than {max_hours:g} h); fewer designs or angles, or allow it (max_hours, --yes)")
     chunks = [pts[i : i + chunk_size] for i in range(0, len(pts), chunk_size)]
     frames: list[Any] = []
     if backend == "local":

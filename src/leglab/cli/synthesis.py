@@ -317,6 +317,7 @@ def sweep(
                                          "(space-filling).")] = "uniform",
     output: Annotated[str, typer.Option("-o", "--output", help="sweep.csv or .parquet (needs pyarrow)")] = "sweep.csv",
     force: Annotated[bool, typer.Option("--force", help="Replace an existing file leglab did not write.")] = False,
+    yes: Annotated[bool, typer.Option("--yes", help="Run a sweep estimated to take over an hour.")] = False,
 ) -> None:
     """Evaluate many design variants (batched; Dask when asked) into a table."""
     import time
@@ -358,7 +359,7 @@ def sweep(
     with Progress(console=err, transient=True) as bar:
         task = bar.add_task(f"{m.name}: sweep", total=None)
         df = sw.run(m, vary=_vary(vary), samples=samples, grid=grid, metrics=mets, seed=seed, steps=steps, chunk_size=chunk,
-                    sampler=sampler,
+                    sampler=sampler, max_hours=float("inf") if yes else 1.0,
                     backend="local" if dask is None else "dask", scheduler=None if dask in (None, "local") else dask,
                     progress=lambda k, n: bar.update(task, total=n, completed=k))
     dt = time.perf_counter() - t0
