@@ -6,7 +6,10 @@
   for a Pareto front over any number of targets);
 - :mod:`.search`: the search itself (a hard evaluation budget, batched differential evolution
   with restarts, a least-squares stage), shared by both;
-- :mod:`.classic`: Freudenstein's function generation and geometric scaling.
+- :mod:`.classic`: Freudenstein's function generation and geometric scaling;
+- :mod:`.result`: the one result every synthesis returns (:class:`SynthesisResult`, in the
+  style of SciPy's ``OptimizeResult``; ``PathResult`` still works for one release, with a
+  :class:`DeprecationWarning`).
 
 The figures of synthesis results are in :mod:`leglab.plot.synthesis` (``leglab.synthesis.plot_front``
 and ``plot_before_after`` still work for one release, with a :class:`DeprecationWarning`).
@@ -19,10 +22,11 @@ import warnings
 from typing import Any
 
 from .classic import FourBar, coupler_path, freudenstein, scale
-from .metrics import METRICS, SynthesisResult, optimize
-from .path import PathResult, synthesize_path
+from .metrics import METRICS, optimize
+from .path import synthesize_path
+from .result import SynthesisResult
 
-__all__ = ["SynthesisResult", "optimize", "METRICS", "FourBar", "freudenstein", "coupler_path", "scale", "PathResult",
+__all__ = ["SynthesisResult", "optimize", "METRICS", "FourBar", "freudenstein", "coupler_path", "scale",
            "synthesize_path"]
 
 _MOVED_FIGURES = ("plot_front", "plot_before_after")
@@ -38,4 +42,8 @@ def _moved_figure(name: str, module: str) -> Any:
 
 
 def __getattr__(name: str) -> Any:
+    if name == "PathResult":  # deprecated for one release: the one result type
+        warnings.warn("leglab.synthesis.PathResult is deprecated; use leglab.synthesis.SynthesisResult",
+                      DeprecationWarning, stacklevel=2)
+        return SynthesisResult
     return _moved_figure(name, __name__)

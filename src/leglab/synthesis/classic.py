@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import ModelError
 from ..linkage import assemble
 from ..linkage.model import Body, Linkage
-from .metrics import SynthesisResult
+from .result import SynthesisResult
 
 __all__ = ["FourBar", "freudenstein", "coupler_path", "scale"]
 
@@ -101,14 +101,15 @@ def coupler_path(
     seed: int = 0,
 ) -> SynthesisResult:
     """Path synthesis through ordered ``points`` ((K, 2), m): :func:`~leglab.synthesis.path.synthesize_path`
-    without timing, reported as a :class:`SynthesisResult` (``rms_distance``, ``max_distance``, ``error``)."""
+    without timing, its result with ``metrics`` (``rms_distance``, ``max_distance``, ``error``) and a
+    ``feasible_fraction`` of 1."""
     from .path import synthesize_path
 
     r = synthesize_path(model, points, vary=vary, samples=samples, budget=budget, seed=seed)
-    return SynthesisResult(model=r.model, metrics={"rms_distance": r.rms_distance, "max_distance": float(r.distance.max()),
-                                                   "error": r.error},
-                           start_metrics={}, objective=r.error, history=list(r.history), evaluations=r.evaluations,
-                           feasible_fraction=1.0, message=r.message)
+    rms = r.rms_distance
+    assert rms is not None and r.distance is not None and r.error is not None
+    return replace(r, metrics={"rms_distance": rms, "max_distance": float(r.distance.max()), "error": r.error},
+                   start_metrics={}, feasible_fraction=1.0)
 
 
 def scale(model: Linkage, factor: float, *, mass_scaling: str = "geometric") -> Linkage:

@@ -4,7 +4,7 @@
 constraints turned into a scale-free score of a batch of designs, each batch one call of the
 linkage engine), the search (:mod:`.search`'s differential evolution with restarts and a local
 stage, or NSGA-II from pymoo for a Pareto front over any number of targets), both through one
-hard evaluation budget, and the report (:class:`SynthesisResult`). Guard constraints keep the
+hard evaluation budget, and the report (:class:`~leglab.synthesis.result.SynthesisResult`). Guard constraints keep the
 search out of near-singular designs: the crank must turn fully (exactly, :mod:`leglab.linkage.locks`),
 the worst transmission angle stays above a bound, and the peak foot speed ``max |dp/dtheta|``
 stays within a multiple of the starting design's.
@@ -27,9 +27,10 @@ from ..linkage.gait import GaitMetrics, gait_metrics, stance_mask
 from ..linkage.model import Linkage
 from ..walker import Walker
 from ..walker.quasistatic import WALKER_FIELDS, walker_fields
+from .result import SynthesisResult
 from .search import Budget, BudgetSpent, bounds, differential_evolution
 
-__all__ = ["SynthesisResult", "GaitProblem", "optimize", "METRICS"]
+__all__ = ["SynthesisResult", "GaitProblem", "optimize", "METRICS"]  # SynthesisResult: re-exported from .result
 
 Array = NDArray[np.float64]
 
@@ -37,26 +38,6 @@ _GAIT = [f for f in GaitMetrics.__dataclass_fields__ if f not in ("ok", "stance"
 METRICS = tuple(_GAIT) + ("torque_peak", "torque_rms")
 _LENGTHS = {"stroke", "stride_length", "step_height", "path_width", "path_height", "ground_level",
             "stance_straightness_ptp", "stance_straightness_rms", "max_foot_speed"}
-
-
-@dataclass(frozen=True, eq=False)
-class SynthesisResult:
-    """The best design found (``model``, a full linkage that saves to YAML), its metrics,
-    the starting design's metrics, ``history`` (best score so far against evaluations,
-    ``[(evaluations, score), ...]``), ``evaluations`` (every design evaluated; at most the
-    budget) and for ``method="nsga2"`` the non-dominated designs (``pareto``: a DataFrame, the
-    varied parameters and every target's metric per row; ``model`` is then the front's
-    compromise, the design nearest the ideal point)."""
-
-    model: Linkage
-    metrics: dict[str, float]
-    start_metrics: dict[str, float]
-    objective: float
-    history: list[tuple[int, float]]
-    evaluations: int
-    feasible_fraction: float
-    message: str
-    pareto: Any = None
 
 
 def _parse_targets(targets: Mapping[str, Any], known: tuple[str, ...] = METRICS) -> list[tuple[str, str, float]]:
@@ -244,7 +225,7 @@ def optimize(
         number: the distance to it; min/max; bounds and guards as constraints): the
         non-dominated designs in ``result.pareto``. (``"pareto"`` is accepted for ``"nsga2"``.)
     budget
-        Design evaluations allowed, a hard cap (``result.evaluations`` counts every one,
+        Design evaluations allowed, a hard cap (``result.nfev`` counts every one,
         including the starting design and a 64-design feasibility probe).
     workers
         Threads of the compiled linkage kernel (candidates are evaluated in one batch).
@@ -253,6 +234,14 @@ def optimize(
     evaluate
         The design evaluation every search step calls (:func:`evaluate`); every design passed
         to it counts against the budget. Replaced only to observe it (a test counts them).
+
+    Returns
+    -------
+    SynthesisResult
+        ``model`` (the best design, a full linkage; for a walker, its leg), ``x`` / ``design``
+        (the varied parameters, SI), ``fun`` (the summed target terms), ``metrics`` and
+        ``start_metrics``, ``feasible_fraction``, ``nfev``, ``history``, ``restarts`` (``"de"``)
+        or ``pareto`` (``"nsga2"``).
     """
     machine = model if isinstance(model, Walker) else None
     if machine is not None:
@@ -311,19 +300,20 @@ def optimize(
         if fails["full_rotation"] >= len(probe) and not inside:
             raise ModelError("vary: no design within these bounds assembles over a full rotation (64 samples tried); "
                              "widen or move the bounds")
-        front = None
+        front, restarts = None, None
         if method == "de":
-            u_best = _search_de(pb, bud, np.random.default_rng(seed), u0, polish)
+            u_best, restarts = _search_de(pb, bud, np.random.default_rng(seed), u0, polish)
         else:
             u_best, front = _search_nsga2(pb, bud, seed, evaluate)
         bud.limit += 1
     finally:
         numba.set_num_threads(threads_before)
-    return _report(pb, model, vary, bud, u_best, front, start, fails, stats["feasible"], method, evaluate)
+    return _report(pb, model, vary, bud, u_best, front, start, fails, stats["feasible"], method, evaluate, restarts)
 
 
-def _search_de(pb: GaitProblem, bud: Budget, rng: np.random.Generator, u0: Array, polish: bool) -> Array:
-    """Differential evolution with restarts, each run's best polished by Nelder-Mead."""
+def _search_de(pb: GaitProblem, bud: Budget, rng: np.random.Generator, u0: Array, polish: bool) -> tuple[Array, int]:
+    """Differential evolution with restarts, each run's best polished by Nelder-Mead: the best
+    design (unit cube) and the restarts."""
     from scipy.optimize import minimize
 
     D = len(pb.lo)
@@ -349,7 +339,7 @@ def _search_de(pb: GaitProblem, bud: Budget, rng: np.random.Generator, u0: Array
 
     res = differential_evolution(bud, D, rng=rng, x0=u0, local=local, pop=max(10, min(40, 6 * D)), stall=30,
                                  local_every=40, final_reserve=min(bud.remaining // 5, 40 * D + 40) if polish else 0)
-    return res.u
+    return res.u, res.restarts
 
 
 def _simplex(u: Array, h: float) -> Array:
@@ -462,7 +452,7 @@ def _pareto_mask(F: Array) -> NDArray[np.bool_]:
 
 def _report(pb: GaitProblem, model: Linkage, vary: Mapping[str, Any], bud: Budget, u_best: Array, front: Any,
             start: dict[str, float], fails: dict[str, int], feasible: int, method: str,
-            evaluate: Callable[[_Evaluator, Array], dict[str, Array]]) -> SynthesisResult:
+            evaluate: Callable[[_Evaluator, Array], dict[str, Array]], restarts: int | None = None) -> SynthesisResult:
     """The result: the design's metrics (one more evaluation, through ``evaluate``), the front as a table."""
     x_best = pb.x_of(u_best[None, :])
     bud.evaluations += 1
@@ -485,13 +475,17 @@ def _report(pb: GaitProblem, model: Linkage, vary: Mapping[str, Any], bud: Budge
             df[k] = mf[k]
         pareto = df.sort_values(pb.targets[0][0]).reset_index(drop=True)
     return SynthesisResult(
+        x=x_best[0],
+        fun=float(total[0]),
+        nfev=int(bud.evaluations),
+        success=True,
+        message=f"{method}: {bud.evaluations} evaluations",
+        history=list(bud.history),
         model=designed,
+        names=tuple(vary),
+        restarts=restarts,
         metrics={k: float(v[0]) for k, v in final.items()},
         start_metrics=start,
-        objective=float(total[0]),
-        history=list(bud.history),
-        evaluations=int(bud.evaluations),
         feasible_fraction=feasible / max(bud.evaluations, 1),
-        message=f"{method}: {bud.evaluations} evaluations",
         pareto=pareto,
     )

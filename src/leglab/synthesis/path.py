@@ -32,9 +32,10 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import ConvergenceError, ModelError
 from ..linkage.locks import find_locks
 from ..linkage.model import Linkage, StepKind
+from .result import SynthesisResult
 from .search import Budget, BudgetSpent, bounds, differential_evolution, least_squares_stage
 
-__all__ = ["PathProblem", "PathResult", "path_problem", "evaluate", "synthesize_path", "FRAME_VARIABLES"]
+__all__ = ["PathProblem", "path_problem", "evaluate", "synthesize_path", "FRAME_VARIABLES"]
 
 Array = NDArray[np.float64]
 FRAME_VARIABLES = ("phase", "rotation", "shift_x", "shift_y")
@@ -406,37 +407,6 @@ def objective(problem: PathProblem, ev: Evaluation) -> Array:
     return np.where(ev.violation > 0, 1.0 + np.minimum(ev.violation, 1.0), e / (1.0 + e))
 
 
-@dataclass(frozen=True, eq=False)
-class PathResult:
-    """The design that passes closest to the targets.
-
-    ``model`` (a full linkage; it assembles over the whole turn), ``x`` (design variables, SI),
-    ``error`` (the literature's: sum of squared distances, m^2), ``theta`` (matched crank angles
-    of the saved model, rad), ``reached`` ``(K, 2)`` (the foot there, m), ``distance`` ``(K,)``,
-    ``met`` ``(K,)`` (within ``tolerance``), ``sense`` (+1 counter-clockwise), ``evaluations``
-    (every design evaluated, at most the budget), ``history`` (best objective so far against
-    evaluations), ``restarts``."""
-
-    model: Linkage
-    x: dict[str, float]
-    error: float
-    theta: Array
-    targets: Array
-    reached: Array
-    distance: Array
-    met: NDArray[np.bool_]
-    tolerance: float
-    sense: int
-    evaluations: int
-    history: list[tuple[int, float]]
-    restarts: int
-    message: str
-
-    @property
-    def rms_distance(self) -> float:
-        return float(np.sqrt(np.mean(self.distance**2)))
-
-
 def path_problem(
     model: Linkage,
     points: ArrayLike,
@@ -507,7 +477,7 @@ def synthesize_path(
     start: Mapping[str, float] | None = None,
     evaluate: Callable[[PathProblem, Array], Evaluation] = evaluate,
     foot_at: Callable[[PathProblem, Array, Array], tuple[Array, Array, Array]] = foot_at,
-) -> PathResult:
+) -> SynthesisResult:
     """The design whose foot passes the ordered ``points`` ``(K, 2)`` (m), at the crank angles
     ``timing`` ``(K,)`` (rad) when given, with the least sum of squared distances.
 
@@ -531,6 +501,15 @@ def synthesize_path(
         The design evaluations the search calls (:func:`evaluate`: designs ``(B, D)`` over the
         whole cycle; :func:`foot_at`: the foot at given crank angles); every design passed to
         either counts against the budget. Replaced only to observe them (a test counts them).
+
+    Returns
+    -------
+    SynthesisResult
+        ``model`` (a full linkage; it assembles over the whole turn), ``x`` / ``design`` (the
+        design variables, SI), ``fun`` = ``error`` (sum of squared distances, m^2), ``theta``
+        ``(K,)`` (matched crank angles of the saved model, rad), ``targets``, ``reached`` ``(K, 2)``,
+        ``distance`` and ``met`` ``(K,)``, ``tolerance``, ``sense`` (+1 counter-clockwise), ``nfev``
+        (every design evaluated, at most the budget), ``history``, ``restarts``.
 
     Raises
     ------
@@ -664,7 +643,7 @@ def _start_vector(pb: PathProblem, start: Mapping[str, float] | None) -> Array |
 
 
 def _finish(pb: PathProblem, x: Array, theta: Array, sense: int, bud: Budget, restarts: int,
-            tolerance: float | None) -> PathResult:
+            tolerance: float | None) -> SynthesisResult:
     K = len(pb.targets)
     model = pb.linkage(x)
     locks = find_locks(model)
@@ -680,10 +659,10 @@ def _finish(pb: PathProblem, x: Array, theta: Array, sense: int, bud: Budget, re
     desc = (f"{pb.model.description + '; ' if pb.model.description else ''}synthesised by leglab: foot path through "
             f"{K} {'timed ' if pb.timing is not None else ''}points, sum of squared distances {err:.4g} m^2")
     model = replace(model, description=desc)
-    return PathResult(model=model, x=dict(zip(pb.names, (float(v) for v in x), strict=True)), error=err, theta=theta,
-                      targets=pb.targets, reached=reached, distance=dist, met=dist <= tol, tolerance=tol, sense=sense,
-                      evaluations=bud.evaluations, history=list(bud.history), restarts=restarts,
-                      message=f"{bud.evaluations} evaluations, {restarts} restarts")
+    return SynthesisResult(x=x, fun=err, nfev=bud.evaluations, success=True,
+                           message=f"{bud.evaluations} evaluations, {restarts} restarts", history=list(bud.history),
+                           model=model, names=pb.names, restarts=restarts, error=err, theta=theta, targets=pb.targets,
+                           reached=reached, distance=dist, met=dist <= tol, tolerance=tol, sense=sense)
 
 
 def _rounded(pb: PathProblem, model: Linkage, theta: Array) -> tuple[Linkage, Array]:
@@ -717,3 +696,13 @@ def _sig(a: Array, digits: int) -> Array:
     f = 10.0 ** (digits - 1 - mag)
     out[nz] = np.round(a[nz] * f) / f
     return out
+
+
+def __getattr__(name: str) -> Any:
+    if name == "PathResult":  # deprecated for one release: the one result type
+        import warnings
+
+        warnings.warn("leglab.synthesis.path.PathResult is deprecated; use leglab.synthesis.SynthesisResult",
+                      DeprecationWarning, stacklevel=2)
+        return SynthesisResult
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

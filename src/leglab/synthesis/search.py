@@ -77,6 +77,11 @@ class Budget:
 
 @dataclass(frozen=True)
 class SearchResult:
+    """The search's own record, in the unit cube it works in: the best design ``u`` ``(D,)``, its
+    value ``f``, the restarts, how it ended. Internal to the problems (:mod:`.path`, :mod:`.metrics`),
+    which map ``u`` to the design variables and report a
+    :class:`~leglab.synthesis.result.SynthesisResult`; it knows no model, so it is not that result."""
+
     u: Array
     f: float
     restarts: int
