@@ -1,10 +1,10 @@
-"""Design commands: dimensional synthesis and sweeps."""
+"""Design commands: dimensional synthesis and sweeps. The synthesis itself is a study
+(:mod:`leglab.studies.synthesis`); here the options are parsed, the design saved, drawn and printed."""
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.table import Table
@@ -23,6 +23,9 @@ from ._common import (
     err,
     out,
 )
+
+if TYPE_CHECKING:
+    from ..studies.synthesis import SynthesisStudy
 
 
 def _model_file(model: str) -> tuple[str | None, str]:
@@ -45,15 +48,14 @@ def _model_file(model: str) -> tuple[str | None, str]:
     return text, (unit if unit in ("m", "cm", "mm") else "m")
 
 
-_SCALE = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
-
-
 def _read_points(path: str, unit: str) -> tuple[Any, Any]:
     """Targets (K, 2) in m and crank angles (K,) in rad or None, from a CSV with the header
     x,y or x,y,theta (lengths in the model file's units, angles in degrees)."""
     import csv
 
     import numpy as np
+
+    from ..studies.synthesis import LENGTH_SCALE
 
     p = Path(path)
     try:
@@ -82,7 +84,7 @@ def _read_points(path: str, unit: str) -> tuple[Any, Any]:
     if len(vals) < 2:
         raise ModelError(f"--through {path}: give at least two points")
     a = np.array(vals)
-    pts = a[:, :2] / _SCALE[unit]
+    pts = a[:, :2] / LENGTH_SCALE[unit]
     return pts, (np.radians(a[:, 2]) if a.shape[1] == 3 else None)
 
 
@@ -152,31 +154,20 @@ def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, o
     import numpy as np
     from rich.progress import Progress
 
-    from .. import plot
     from ..io import save
-    from ..linkage import assemble
-    from ..plot import plot_before_after
-    from ..synthesis import synthesize_path
+    from ..studies.synthesis import LENGTH_SCALE, path_synthesis
 
     pts, timing = _read_points(through, unit)
     bounds = _vary(vary, angles=("phase", "rotation"))
     with Progress(console=err, transient=True) as bar:
         bar.add_task(f"{m.name}: path synthesis ({budget:,} evaluations)", total=None)
-        res = synthesize_path(m, pts, vary=bounds, timing=timing, budget=budget, seed=seed, tolerance=tolerance)
-    k = _SCALE[unit]
-    model = replace(res.model, description=res.model.description.replace(
-        f"sum of squared distances {res.error:.4g} m^2", f"sum of squared distances {res.error * k * k:.4g} {unit}^2"))
-    path_out = save(model, output, length=unit, like=source)
-    th = np.linspace(0, 2 * np.pi, 360, endpoint=False)
-    before = assemble(m, th).point(m.names[m.foot])
-    after = assemble(model, th).point(model.names[model.foot])
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    plot_before_after(before, after, targets=res.targets, reached=res.reached, scale=k, unit=unit, ax=ax,
-                      title=f"{m.name}: through {len(pts)} points, error {res.error * k * k:.3g} {unit}^2")
-    plot.save_figure(fig, str(fig_path))
-    plt.close(fig)
+        study = path_synthesis(m, pts, vary=bounds, timing=timing, budget=budget, seed=seed, tolerance=tolerance, unit=unit)
+    res, k = study.result, LENGTH_SCALE[unit]
+    assert res.error is not None and res.theta is not None and res.targets is not None and res.reached is not None
+    assert res.distance is not None and res.met is not None and res.tolerance is not None
+    path_out = save(study.model, output, length=unit, like=source)
+    _figure(study, fig_path, k, unit, targets=res.targets, reached=res.reached,
+            title=f"{m.name}: through {len(pts)} points, error {res.error * k * k:.3g} {unit}^2")
     if json_out:
         _dump({"model": str(path_out), "figure": str(fig_path), "unit": unit,
                f"error_{unit}2": res.error * k * k, "error_m2": res.error,
@@ -184,9 +175,9 @@ def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, o
                "timed": timing is not None, "crank_sense": res.sense,
                f"targets_{unit}": (res.targets * k).tolist(), f"reached_{unit}": (res.reached * k).tolist(),
                f"distance_{unit}": (res.distance * k).tolist(), "met": [bool(v) for v in res.met],
-               f"tolerance_{unit}": res.tolerance * k, "design": res.x, "evaluations": res.evaluations})
+               f"tolerance_{unit}": res.tolerance * k, "design": res.design, "evaluations": res.nfev})
         return
-    t = Table(title=f"{m.name}: foot path through {len(pts)} points ({res.evaluations:,} evaluations); error "
+    t = Table(title=f"{m.name}: foot path through {len(pts)} points ({res.nfev:,} evaluations); error "
                     f"{res.error * k * k:.4g} {unit}^2")
     for c in ("#", f"target ({unit})", "crank (deg)", f"reached ({unit})", f"distance ({unit})", "met"):
         t.add_column(c, justify="right")
@@ -195,7 +186,7 @@ def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, o
                   f"{res.reached[i, 0] * k:.4g}, {res.reached[i, 1] * k:.4g}", f"{res.distance[i] * k:.3g}",
                   "yes" if res.met[i] else "no")
     out.print(t)
-    for name, v in res.x.items():
+    for name, v in res.design.items():
         before_v = m.phase if name == "phase" else (0.0 if name in ("rotation", "shift_x", "shift_y") else m.param(name))
         if name in ("phase", "rotation"):
             out.print(f"  {name}: {np.degrees(before_v):.6g} -> {np.degrees(v):.6g} deg")
@@ -207,19 +198,23 @@ def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, o
     out.print(f"wrote {path_out} and {fig_path}")
 
 
-def _synth_gait(machine: Any, m: Any, vary: list[str], target: list[str], constraint: list[str] | None, budget: int,
-                seed: int, method: str, output: str, fig_path: Path, unit: str, json_out: bool, source: str | None = None) -> None:
-    import numpy as np
-    from rich.progress import Progress
+def _figure(study: SynthesisStudy, fig_path: Path, k: float, unit: str, **kw: Any) -> None:
+    """The before-and-after figure of a synthesis study, written to ``fig_path``."""
+    import matplotlib.pyplot as plt
 
     from .. import plot
-    from ..io import save
-    from ..linkage import assemble
     from ..plot import plot_before_after
-    from ..synthesis import optimize
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    plot_before_after(study.before, study.after, scale=k, unit=unit, ax=ax, **kw)
+    plot.save_figure(fig, str(fig_path))
+    plt.close(fig)
+
+
+def _constraints(constraint: list[str] | None) -> dict[str, Any]:
+    """--constraint NAME=VALUE options: full_rotation a yes/no, the others quantities (SI)."""
     from ..units import DIMENSION_OF
 
-    bounds = _vary(vary)
     cons: dict[str, Any] = {}
     for c in constraint or []:
         name, _, v = c.partition("=")
@@ -228,6 +223,18 @@ def _synth_gait(machine: Any, m: Any, vary: list[str], target: list[str], constr
             cons[key] = v.strip() not in ("0", "false")
         else:
             cons[key] = _quantity(v, f"--constraint {key}", DIMENSION_OF.get(key, "length"))
+    return cons
+
+
+def _synth_gait(machine: Any, m: Any, vary: list[str], target: list[str], constraint: list[str] | None, budget: int,
+                seed: int, method: str, output: str, fig_path: Path, unit: str, json_out: bool, source: str | None = None) -> None:
+    from rich.progress import Progress
+
+    from ..io import save
+    from ..studies.synthesis import LENGTH_SCALE, gait_synthesis
+
+    bounds = _vary(vary)
+    cons = _constraints(constraint)
     targets = _targets(target)
     with Progress(console=err, transient=True) as bar:
         task = bar.add_task(f"{m.name}: synthesis", total=None)
@@ -236,34 +243,42 @@ def _synth_gait(machine: Any, m: Any, vary: list[str], target: list[str], constr
             bar.update(task, description=f"{m.name}: {evals:,} evaluations, score {val:.3g}")
             return False
 
-        res = optimize(machine if machine is not None else m, vary=bounds, targets=targets, constraints=cons,
-                       budget=budget, seed=seed, method=method, callback=cb)
-    k = _SCALE[unit]
-    model = replace(res.model, description=(f"{m.description}; " if m.description else "")
-                    + f"synthesised by leglab for {', '.join(target)}")
-    path_out = save(model, output, length=unit, like=source)
-    th = np.linspace(0, 2 * np.pi, 360, endpoint=False)
-    import matplotlib.pyplot as plt
+        study = gait_synthesis(machine if machine is not None else m, vary=bounds, targets=targets, constraints=cons,
+                               budget=budget, seed=seed, method=method, callback=cb, purpose=", ".join(target))
+    k = LENGTH_SCALE[unit]
+    path_out = save(study.model, output, length=unit, like=source)
+    _figure(study, fig_path, k, unit)
+    if json_out:
+        _gait_json(study, path_out, fig_path)
+    else:
+        _gait_table(study, targets, bounds, k, unit)
+        out.print(f"wrote {path_out} and {fig_path}")
 
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    plot_before_after(assemble(m, th).point(m.names[m.foot]), assemble(model, th).point(model.names[model.foot]),
-                      scale=k, unit=unit, ax=ax)
-    plot.save_figure(fig, str(fig_path))
-    plt.close(fig)
-    keys = list(targets)
-    if json_out:  # SI values, the unit in every key (ok is a yes/no)
-        sfx = {"length": "_m", "angle": "_rad", "torque": "_Nm", "dimensionless": "", "count": ""}
 
-        def keyed(metrics: dict[str, Any]) -> dict[str, Any]:
-            suffix = {n: sfx[DIMENSION_OF.get(n, "dimensionless")] for n in metrics} | {"max_foot_speed": "_m_per_rad", "ok": ""}
-            return {f"{n}{suffix[n]}": (bool(v) if n == "ok" else v) for n, v in metrics.items()}
+def _gait_json(study: SynthesisStudy, path_out: Path, fig_path: Path) -> None:
+    """The gait study as JSON: SI values, the unit in every key (ok is a yes/no)."""
+    from ..units import DIMENSION_OF
 
-        _dump({"model": str(path_out), "figure": str(fig_path), "metrics": keyed(res.metrics), "start": keyed(res.start_metrics),
-               "parameters_m": dict(zip(res.model.parameter_names, res.model.params.tolist(), strict=True)),
-               "evaluations": res.evaluations, "objective": res.objective,
-               "met": {key: _met(targets[key], res.metrics.get(key)) for key in keys},
-               "pareto": None if res.pareto is None else res.pareto.to_dict(orient="list")})
-        return
+    res = study.result
+    sfx = {"length": "_m", "angle": "_rad", "torque": "_Nm", "dimensionless": "", "count": ""}
+
+    def keyed(metrics: dict[str, Any]) -> dict[str, Any]:
+        suffix = {n: sfx[DIMENSION_OF.get(n, "dimensionless")] for n in metrics} | {"max_foot_speed": "_m_per_rad", "ok": ""}
+        return {f"{n}{suffix[n]}": (bool(v) if n == "ok" else v) for n, v in metrics.items()}
+
+    _dump({"model": str(path_out), "figure": str(fig_path), "metrics": keyed(res.metrics), "start": keyed(res.start_metrics),
+           "parameters_m": dict(zip(res.model.parameter_names, res.model.params.tolist(), strict=True)),
+           "evaluations": res.nfev, "objective": res.fun, "met": study.met,
+           "pareto": None if res.pareto is None else res.pareto.to_dict(orient="list")})
+
+
+def _gait_table(study: SynthesisStudy, targets: dict[str, Any], bounds: dict[str, Any], k: float, unit: str) -> None:
+    """The gait study as a table: each target before and after, and the varied dimensions."""
+    import numpy as np
+
+    from ..units import DIMENSION_OF
+
+    res, m = study.result, study.start
 
     def shown(key: str, v: float | None) -> str:
         if v is None:
@@ -275,14 +290,14 @@ def _synth_gait(machine: Any, m: Any, vary: list[str], target: list[str], constr
             return f"{np.degrees(v):.4g} deg"
         return f"{v:.5g}" + (" N m" if d == "torque" else "")
 
-    t = Table(title=f"{m.name}: before and after ({res.evaluations:,} evaluations, {res.feasible_fraction:.0%} feasible)")
+    assert res.feasible_fraction is not None
+    t = Table(title=f"{m.name}: before and after ({res.nfev:,} evaluations, {res.feasible_fraction:.0%} feasible)")
     for c in ("metric", "target", "before", "after", "met"):
         t.add_column(c, justify="right")
-    for key in keys:
-        want = targets[key]
+    for key, want in targets.items():
         wtxt = want if isinstance(want, str) else (f"{want[0]} {shown(key, want[1])}" if isinstance(want, tuple)
                                                    else shown(key, want))
-        met = _met(want, res.metrics.get(key))
+        met = study.met[key]
         t.add_row(key, wtxt, shown(key, res.start_metrics.get(key)), shown(key, res.metrics.get(key)),
                   "-" if met is None else ("yes" if met else "no"))
     for name in bounds:
@@ -290,16 +305,6 @@ def _synth_gait(machine: Any, m: Any, vary: list[str], target: list[str], constr
     out.print(t)
     if res.pareto is not None:
         out.print(f"Pareto front: {len(res.pareto)} designs (the design saved is the front's compromise)")
-    out.print(f"wrote {path_out} and {fig_path}")
-
-
-def _met(want: Any, got: float | None) -> bool | None:
-    """A target number within 1 %, a bound held; None for min/max."""
-    if got is None or isinstance(want, str):
-        return None
-    if isinstance(want, tuple):
-        return bool(got <= want[1] * (1 + 1e-9) + 1e-15) if want[0] == "<=" else bool(got >= want[1] * (1 - 1e-9) - 1e-15)
-    return bool(abs(got - want) <= 0.01 * abs(want) + 1e-12)
 
 
 @app.command()

@@ -1,0 +1,8 @@
+"""Studies: what users run, as Python functions returning results (no folders, no printing).
+
+- :mod:`.synthesis`: the syntheses ``leglab synth`` runs (gait and torque targets, a foot path).
+"""
+
+from .synthesis import SynthesisStudy, gait_synthesis, path_synthesis
+
+__all__ = ["SynthesisStudy", "gait_synthesis", "path_synthesis"]
