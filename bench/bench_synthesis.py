@@ -99,7 +99,7 @@ def solve(name: str, budget: int, seed: int) -> tuple[float, float, Any, int]:
         except leglab.errors.ConvergenceError:
             used += budget // 2
             continue
-        used += r.evaluations
+        used += r.nfev
         if best is None or r.error < best.error:
             best = r
     dt = time.perf_counter() - t0

@@ -14,7 +14,7 @@ targets = assemble(four, theta).point(four.names[four.foot])  # (6, 2) m
 
 res = synthesize_path(four, targets, timing=theta, budget=4000, seed=1,
                       vary={"AC": (0.040, 0.070), "BC": (0.040, 0.060), "P.u": (0.090, 0.150)})
-print(f"{res.evaluations} designs evaluated; error (sum of squared distances) {res.error:.2e} m^2; "
+print(f"{res.nfev} designs evaluated; error (sum of squared distances) {res.error:.2e} m^2; "
       f"{int(res.met.sum())} of {len(res.met)} points met")
 for name in ("AC", "BC", "P.u"):
     print(f"  {name}: {1000 * four.param(name):.3f} mm given, {1000 * res.model.param(name):.3f} mm found")

@@ -11,5 +11,5 @@ res = optimize(machine, vary={"BC": (0.040, 0.043), "BE": (0.037, 0.041)},
                targets={"stability_margin": "max", "stroke": (">=", 0.055)}, budget=200, seed=1)
 before = walker_metrics(machine).stability_margin
 print(f"stability margin {before * 1000:.2f} mm -> {res.metrics['stability_margin'] * 1000:.2f} mm, "
-      f"stroke {res.metrics['stroke'] * 1000:.1f} mm ({res.evaluations} designs evaluated)")
+      f"stroke {res.metrics['stroke'] * 1000:.1f} mm ({res.nfev} designs evaluated)")
 print({k: round(res.model.param(k) * 1000, 2) for k in ("BC", "BE")}, "mm")

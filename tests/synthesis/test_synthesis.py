@@ -33,7 +33,7 @@ def test_optimizer_recovers_a_perturbed_design():
     for n in names:
         assert res.model.param(n) == pytest.approx(j.param(n), rel=5e-3)
     assert res.history and res.history[-1][1] <= res.history[0][1]
-    assert res.evaluations <= 2500 and res.history[-1][0] <= res.evaluations
+    assert res.nfev <= 2500 and res.history[-1][0] <= res.nfev
 
 
 def test_returned_design_meets_its_constraints_and_saves(tmp_path):
@@ -65,7 +65,7 @@ def test_nsga2_front_is_non_dominated_and_true(targets):
     h = leglab.load("hoeken")
     res = optimize(h, vary={"P.u": (0.08, 0.11), "BC": (0.047, 0.053)}, targets=targets, method="nsga2", budget=800, seed=2)
     f = res.pareto
-    assert len(f) >= 3 and res.evaluations <= 800
+    assert len(f) >= 3 and res.nfev <= 800
     cols = [-f["stroke"].to_numpy(), f["stance_straightness_rms"].to_numpy()]
     if len(targets) > 2:
         cols.append(np.abs(f["step_height"].to_numpy() - 0.02))
@@ -148,7 +148,7 @@ def test_coupler_points_recovered(timed):
     res = synthesize_path(_perturbed(fb, FB_VARY), pts, vary=vary, timing=th if timed else None, budget=3000, seed=4)
     for n in FB_VARY:
         assert res.model.param(n) == pytest.approx(fb.param(n), rel=1e-6), n
-    assert res.error < 1e-20 and res.met.all() and res.evaluations <= 3000
+    assert res.error < 1e-20 and res.met.all() and res.nfev <= 3000
     np.testing.assert_allclose(res.reached, pts, atol=1e-9)
     if timed:
         np.testing.assert_allclose(res.theta, th, atol=1e-12)
@@ -172,7 +172,7 @@ def test_frame_pose_and_phase_are_design_variables():
     foot, _, _ = synth_path.foot_at(pb, x_true[None, :], th[None, :])
     np.testing.assert_allclose(foot[0], pts, atol=1e-14)
     res = synthesize_path(fb, pts, vary=vary, timing=th, budget=3000, seed=0)
-    got = np.array([res.x[k] for k in vary])
+    got = np.array([res.design[k] for k in vary])
     np.testing.assert_allclose(got, x_true, rtol=1e-6, atol=1e-8)
     np.testing.assert_allclose(res.model.params, truth.params, rtol=1e-6, atol=1e-9)
 
@@ -243,7 +243,7 @@ def test_evaluations_count_every_design():
         seen["n"] = 0
         res = synthesize_path(_perturbed(fb, FB_VARY), pts, vary=FB_VARY, timing=timing, budget=budget, seed=1,
                               evaluate=counted_eval, foot_at=counted_foot)
-        assert res.evaluations == seen["n"] <= budget
+        assert res.nfev == seen["n"] <= budget
         ev = [e for e, _ in res.history]
         assert ev == sorted(ev) and ev[-1] <= budget
         best = [b for _, b in res.history]
@@ -261,7 +261,7 @@ def test_evaluations_count_every_design():
         seen["n"] = 0
         res = optimize(h, vary={"P.u": (0.08, 0.11), "BC": (0.047, 0.053)}, targets={"stroke": "max", "step_height": 0.02},
                        method=method, budget=300, seed=0, evaluate=counted_m)
-        assert res.evaluations == seen["n"] <= 300, method
+        assert res.nfev == seen["n"] <= 300, method
 
 
 def test_unreachable_and_unassemblable_targets():
@@ -605,3 +605,74 @@ def test_a_sweep_csv_row_reproduces_its_design_exactly(tmp_path):
         assert float(row["stroke_m"]) == float(g.stroke)
         assert float(row["step_height_m"]) == float(g.step_height)
         assert float(row["duty_factor"]) == float(g.duty_factor)
+
+
+@pytest.fixture(scope="module")
+def two_results():
+    """A small path synthesis and a small gait synthesis (seeded): one result type for both."""
+    fb = leglab.load("fourbar")
+    pts = leglab.linkage.assemble(fb, np.radians(np.arange(0.0, 360.0, 60.0))).point("P")
+    vary = {"AC": (0.045, 0.07), "BC": (0.04, 0.065)}
+    path = synthesize_path(_perturbed(fb, vary), pts, vary=vary, budget=200, seed=0)
+    gait = optimize(leglab.load("hoeken"), vary={"P.u": (0.08, 0.11)}, targets={"stroke": "max"}, budget=100, seed=0)
+    return path, gait
+
+
+def test_one_result_type_with_scipys_names(two_results):
+    from dataclasses import FrozenInstanceError
+
+    from leglab.synthesis import SynthesisResult
+
+    path, gait = two_results
+    for r, names, budget in ((path, ("AC", "BC"), 200), (gait, ("P.u",), 100)):
+        assert type(r) is SynthesisResult and r.success is True and r.message
+        assert r.names == names and r.x.shape == (len(names),) and r.design == dict(zip(names, r.x.tolist(), strict=True))
+        assert 0 < r.nfev <= budget and r.history[-1][0] <= r.nfev and isinstance(r.restarts, int)
+        assert isinstance(r.fun, float) and isinstance(r.model, leglab.linkage.Linkage)
+        with pytest.raises(FrozenInstanceError):
+            r.fun = 0.0  # type: ignore[misc]
+    # a path's fields; the gait's left empty
+    assert path.fun == path.error and path.rms_distance == pytest.approx(float(np.sqrt(np.mean(path.distance**2))), rel=0)
+    assert path.theta.shape == (6,) and path.reached.shape == (6, 2) and path.met.shape == (6,) and path.sense in (-1, 1)
+    assert path.metrics == {} and path.start_metrics == {} and path.feasible_fraction is None and path.pareto is None
+    # a gait synthesis's fields; the path's left empty
+    assert gait.x[0] == gait.model.param("P.u") and gait.metrics["stroke"] >= gait.start_metrics["stroke"]
+    assert 0 < gait.feasible_fraction <= 1 and gait.pareto is None
+    assert gait.error is gait.theta is gait.targets is gait.reached is gait.distance is gait.met is None
+    assert gait.rms_distance is None and gait.tolerance is None and gait.sense is None
+
+
+def test_old_result_names_warn_and_give_the_same_values(two_results):
+    import pickle
+    import warnings
+
+    from leglab.synthesis import SynthesisResult
+    from leglab.synthesis.metrics import SynthesisResult as FromMetrics
+
+    path, gait = two_results
+    for r in (path, gait):
+        with pytest.warns(DeprecationWarning, match="use SynthesisResult.nfev"):
+            assert r.evaluations == r.nfev
+        with pytest.warns(DeprecationWarning, match="use SynthesisResult.fun"):
+            assert r.objective == r.fun
+    # a path result's x was a dict of the design variables: by name it still answers, and warns
+    with pytest.warns(DeprecationWarning, match="use SynthesisResult.design"):
+        assert path.x["AC"] == path.design["AC"]
+    with pytest.warns(DeprecationWarning, match="design"):
+        assert dict(path.x.items()) == path.design
+    with pytest.warns(DeprecationWarning, match="design"):
+        assert list(path.x.keys()) == ["AC", "BC"] and list(path.x.values()) == list(path.design.values())
+    with pytest.warns(DeprecationWarning, match="design"):
+        assert path.x.get("BC") == path.design["BC"] and path.x.get("nope") is None
+    with pytest.warns(DeprecationWarning, match="leglab.synthesis.SynthesisResult"):
+        from leglab.synthesis import PathResult
+    with pytest.warns(DeprecationWarning, match="leglab.synthesis.SynthesisResult"):
+        from leglab.synthesis.path import PathResult as FromPath
+    assert PathResult is FromPath is FromMetrics is SynthesisResult and isinstance(path, PathResult)
+    with warnings.catch_warnings():  # as an array, x is a plain array: no warning
+        warnings.simplefilter("error")
+        np.testing.assert_array_equal(np.asarray(path.x) * 2, 2 * np.array(list(path.design.values())))
+        assert path.x[0] == path.design["AC"] and path.x[1:].shape == (1,) and float(path.x.sum()) > 0
+        back = pickle.loads(pickle.dumps(path))
+        np.testing.assert_array_equal(back.x, path.x)
+        assert back.design == path.design

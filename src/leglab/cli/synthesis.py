@@ -25,7 +25,7 @@ from ._common import (
 )
 
 if TYPE_CHECKING:
-    from ..studies.synthesis import SynthesisStudy
+    from ..studies.synthesis import SynthesisStudyResult
 
 
 def _model_file(model: str) -> tuple[str | None, str]:
@@ -198,7 +198,7 @@ def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, o
     out.print(f"wrote {path_out} and {fig_path}")
 
 
-def _figure(study: SynthesisStudy, fig_path: Path, k: float, unit: str, **kw: Any) -> None:
+def _figure(study: SynthesisStudyResult, fig_path: Path, k: float, unit: str, **kw: Any) -> None:
     """The before-and-after figure of a synthesis study, written to ``fig_path``."""
     import matplotlib.pyplot as plt
 
@@ -255,7 +255,7 @@ def _synth_gait(machine: Any, m: Any, vary: list[str], target: list[str], constr
         out.print(f"wrote {path_out} and {fig_path}")
 
 
-def _gait_json(study: SynthesisStudy, path_out: Path, fig_path: Path) -> None:
+def _gait_json(study: SynthesisStudyResult, path_out: Path, fig_path: Path) -> None:
     """The gait study as JSON: SI values, the unit in every key (ok is a yes/no)."""
     from ..units import DIMENSION_OF
 
@@ -272,7 +272,7 @@ def _gait_json(study: SynthesisStudy, path_out: Path, fig_path: Path) -> None:
            "pareto": None if res.pareto is None else res.pareto.to_dict(orient="list")})
 
 
-def _gait_table(study: SynthesisStudy, targets: dict[str, Any], bounds: dict[str, Any], k: float, unit: str) -> None:
+def _gait_table(study: SynthesisStudyResult, targets: dict[str, Any], bounds: dict[str, Any], k: float, unit: str) -> None:
     """The gait study as a table: each target before and after, and the varied dimensions."""
     import numpy as np
 

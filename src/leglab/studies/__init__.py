@@ -3,6 +3,6 @@
 - :mod:`.synthesis`: the syntheses ``leglab synth`` runs (gait and torque targets, a foot path).
 """
 
-from .synthesis import SynthesisStudy, gait_synthesis, path_synthesis
+from .synthesis import SynthesisStudyResult, gait_synthesis, path_synthesis
 
-__all__ = ["SynthesisStudy", "gait_synthesis", "path_synthesis"]
+__all__ = ["SynthesisStudyResult", "gait_synthesis", "path_synthesis"]

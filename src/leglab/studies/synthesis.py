@@ -25,7 +25,7 @@ from ..linkage.model import Linkage
 from ..synthesis import SynthesisResult, optimize, synthesize_path
 from ..walker import Walker
 
-__all__ = ["SynthesisStudy", "gait_synthesis", "path_synthesis", "target_met", "LENGTH_SCALE"]
+__all__ = ["SynthesisStudyResult", "gait_synthesis", "path_synthesis", "target_met", "LENGTH_SCALE"]
 
 LENGTH_SCALE = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
 """The length units a design is saved and reported in: their size per metre."""
@@ -34,7 +34,7 @@ _TURN = 360  # crank angles of the drawn foot paths
 
 
 @dataclass(frozen=True, eq=False)
-class SynthesisStudy:
+class SynthesisStudyResult:
     """A synthesis as a user runs it.
 
     ``result`` (the search's :class:`~leglab.synthesis.SynthesisResult`, as the library returns
@@ -83,7 +83,7 @@ def gait_synthesis(
     method: str = "de",
     callback: Callable[[int, float], bool] | None = None,
     purpose: str | None = None,
-) -> SynthesisStudy:
+) -> SynthesisStudyResult:
     """Link lengths for gait and torque targets: :func:`~leglab.synthesis.optimize` (see it for
     ``vary``, ``targets``, ``constraints``, ``method``, ``budget`` and ``callback``), the design
     described as "synthesised by leglab for ``purpose``" (default: the targets spelled out, SI)
@@ -99,7 +99,7 @@ def gait_synthesis(
                        + f"synthesised by leglab for {what}")
     before, after = _feet(leg, designed)
     met = {k: target_met(want, res.metrics.get(k)) for k, want in targets.items()}
-    return SynthesisStudy(result=res, model=designed, start=leg, before=before, after=after, met=met)
+    return SynthesisStudyResult(result=res, model=designed, start=leg, before=before, after=after, met=met)
 
 
 def path_synthesis(
@@ -112,7 +112,7 @@ def path_synthesis(
     seed: int | None = 0,
     tolerance: float | None = None,
     unit: str = "m",
-) -> SynthesisStudy:
+) -> SynthesisStudyResult:
     """A foot path through the ordered ``points`` ``(K, 2)`` (m), at the crank angles ``timing``
     ``(K,)`` (rad) when given: :func:`~leglab.synthesis.synthesize_path` (see it for ``vary``,
     ``budget``, ``tolerance``), with the error in the design's description given in ``unit``
@@ -125,4 +125,4 @@ def path_synthesis(
     designed = replace(res.model, description=res.model.description.replace(
         f"sum of squared distances {res.error:.4g} m^2", f"sum of squared distances {res.error * k * k:.4g} {unit}^2"))
     before, after = _feet(model, designed)
-    return SynthesisStudy(result=res, model=designed, start=model, before=before, after=after)
+    return SynthesisStudyResult(result=res, model=designed, start=model, before=before, after=after)
