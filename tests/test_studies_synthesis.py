@@ -9,7 +9,8 @@ import pytest
 import leglab
 from leglab.cli._common import _targets, _vary
 from leglab.cli.synthesis import _read_points
-from leglab.studies import SynthesisStudyResult, gait_synthesis, path_synthesis
+from leglab.studies import SynthesisStudyResult, path_synthesis
+from leglab.studies import synthesis as studies_synthesis
 from leglab.studies.synthesis import target_met
 
 from .cli_helpers import run
@@ -19,15 +20,35 @@ def _foot(m):
     return leglab.linkage.assemble(m, np.linspace(0, 2 * np.pi, 360, endpoint=False)).point(m.names[m.foot])
 
 
-def test_gait_study_gives_the_design_the_command_gave(capsys, tmp_path):
+def _recording(monkeypatch, name):
+    """The study ``name`` as the command calls it, its arguments and result kept (one run serves both checks)."""
+    seen = {}
+    orig = getattr(studies_synthesis, name)
+
+    def wrapped(*args, **kwargs):
+        seen["args"], seen["kwargs"] = args, kwargs
+        seen["study"] = orig(*args, **kwargs)
+        return seen["study"]
+
+    monkeypatch.setattr(studies_synthesis, name, wrapped)
+    return seen
+
+
+def test_gait_study_gives_the_design_the_command_gave(capsys, tmp_path, monkeypatch):
     """Same seed, same design: the values recorded from `leglab synth hoeken --vary P.u=90mm:110mm
     --target stroke=max --target step_height>=15mm --budget 300 --json` before the pipeline moved
-    out of the command; and the command now prints the study's values."""
-    args = ["--vary", "P.u=90mm:110mm", "--target", "stroke=max", "--target", "step_height>=15mm", "--budget", "300"]
+    out of the command (the study is now what the command runs); and the command prints the study's values."""
+    seen = _recording(monkeypatch, "gait_synthesis")
+    best = tmp_path / "best.yaml"
+    code, out, err = run(capsys, "synth", "hoeken", "--vary", "P.u=90mm:110mm", "--target", "stroke=max", "--target",
+                         "step_height>=15mm", "--budget", "300", "-o", str(best), "--json")
+    assert code == 0, err
     h = leglab.load("hoeken")
-    s = gait_synthesis(h, vary=_vary(["P.u=90mm:110mm"]), targets=_targets(["stroke=max", "step_height>=15mm"]),
-                       budget=300, seed=0, purpose="stroke=max, step_height>=15mm")
-    assert isinstance(s, SynthesisStudyResult) and s.start is h
+    s = seen["study"]
+    # what the command asks of the study: its options parsed, nothing more
+    assert seen["args"][0].name == h.name and seen["kwargs"]["vary"] == _vary(["P.u=90mm:110mm"])
+    assert seen["kwargs"]["targets"] == _targets(["stroke=max", "step_height>=15mm"]) and seen["kwargs"]["seed"] == 0
+    assert isinstance(s, SynthesisStudyResult)
     assert s.result.model.param("P.u") == pytest.approx(0.10094093924096384, rel=1e-12)
     assert s.result.fun == pytest.approx(-1.0029539587234857, rel=1e-12) and s.result.nfev == 299
     assert s.result.metrics["stroke"] == pytest.approx(0.09333764905326877, rel=1e-12)
@@ -36,9 +57,7 @@ def test_gait_study_gives_the_design_the_command_gave(capsys, tmp_path):
     np.testing.assert_array_equal(s.model.params, s.result.model.params)
     np.testing.assert_array_equal(s.before, _foot(h))
     np.testing.assert_array_equal(s.after, _foot(s.model))
-    best = tmp_path / "best.yaml"
-    code, out, err = run(capsys, "synth", "hoeken", *args, "-o", str(best), "--json")
-    assert code == 0, err
+    # and the command prints and saves the study's values
     d = json.loads(out)
     assert d["parameters_m"] == dict(zip(s.model.parameter_names, s.model.params.tolist(), strict=True))
     assert d["evaluations"] == s.result.nfev and d["objective"] == s.result.fun and d["met"] == s.met
