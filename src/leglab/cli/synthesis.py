@@ -151,7 +151,6 @@ def synth(
 
 def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, output: str, fig_path: Path, unit: str,
                 json_out: bool, tolerance: float | None = None, source: str | None = None) -> None:
-    import numpy as np
     from rich.progress import Progress
 
     from ..io import save
@@ -163,20 +162,46 @@ def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, o
         bar.add_task(f"{m.name}: path synthesis ({budget:,} evaluations)", total=None)
         study = path_synthesis(m, pts, vary=bounds, timing=timing, budget=budget, seed=seed, tolerance=tolerance, unit=unit)
     res, k = study.result, LENGTH_SCALE[unit]
-    assert res.error is not None and res.theta is not None and res.targets is not None and res.reached is not None
-    assert res.distance is not None and res.met is not None and res.tolerance is not None
+    assert res.error is not None and res.targets is not None and res.reached is not None
     path_out = save(study.model, output, length=unit, like=source)
     _figure(study, fig_path, k, unit, targets=res.targets, reached=res.reached,
             title=f"{m.name}: through {len(pts)} points, error {res.error * k * k:.3g} {unit}^2")
     if json_out:
-        _dump({"model": str(path_out), "figure": str(fig_path), "unit": unit,
-               f"error_{unit}2": res.error * k * k, "error_m2": res.error,
-               "matched_crank_angles_deg": np.degrees(res.theta).tolist(), "matched_crank_angles_rad": res.theta.tolist(),
-               "timed": timing is not None, "crank_sense": res.sense,
-               f"targets_{unit}": (res.targets * k).tolist(), f"reached_{unit}": (res.reached * k).tolist(),
-               f"distance_{unit}": (res.distance * k).tolist(), "met": [bool(v) for v in res.met],
-               f"tolerance_{unit}": res.tolerance * k, "design": res.design, "evaluations": res.nfev})
-        return
+        _path_json(study, path_out, fig_path, unit, timed=timing is not None)
+    else:
+        _path_table(study, unit)
+        out.print(f"wrote {path_out} and {fig_path}")
+
+
+def _path_json(study: SynthesisStudyResult, path_out: Path, fig_path: Path, unit: str, *, timed: bool) -> None:
+    """The path study as JSON: lengths in the model file's unit (and the error in m^2), angles both ways."""
+    import numpy as np
+
+    from ..studies.synthesis import LENGTH_SCALE
+
+    res, k = study.result, LENGTH_SCALE[unit]
+    assert res.error is not None and res.theta is not None and res.targets is not None and res.reached is not None
+    assert res.distance is not None and res.met is not None and res.tolerance is not None
+    _dump({"model": str(path_out), "figure": str(fig_path), "unit": unit,
+           f"error_{unit}2": res.error * k * k, "error_m2": res.error,
+           "matched_crank_angles_deg": np.degrees(res.theta).tolist(), "matched_crank_angles_rad": res.theta.tolist(),
+           "timed": timed, "crank_sense": res.sense,
+           f"targets_{unit}": (res.targets * k).tolist(), f"reached_{unit}": (res.reached * k).tolist(),
+           f"distance_{unit}": (res.distance * k).tolist(), "met": [bool(v) for v in res.met],
+           f"tolerance_{unit}": res.tolerance * k, "design": res.design, "evaluations": res.nfev})
+
+
+def _path_table(study: SynthesisStudyResult, unit: str) -> None:
+    """The path study as a table: each point, its crank angle, where the foot is, met or not; the
+    design variables before and after."""
+    import numpy as np
+
+    from ..studies.synthesis import LENGTH_SCALE
+
+    res, m, k = study.result, study.start, LENGTH_SCALE[unit]
+    assert res.error is not None and res.theta is not None and res.targets is not None and res.reached is not None
+    assert res.distance is not None and res.met is not None and res.tolerance is not None
+    pts = res.targets
     t = Table(title=f"{m.name}: foot path through {len(pts)} points ({res.nfev:,} evaluations); error "
                     f"{res.error * k * k:.4g} {unit}^2")
     for c in ("#", f"target ({unit})", "crank (deg)", f"reached ({unit})", f"distance ({unit})", "met"):
@@ -195,7 +220,6 @@ def _synth_path(m: Any, through: str, vary: list[str], budget: int, seed: int, o
     missed = int((~res.met).sum())
     if missed:
         out.print(f"{missed} of {len(pts)} points missed by more than {res.tolerance * k:.3g} {unit}")
-    out.print(f"wrote {path_out} and {fig_path}")
 
 
 def _figure(study: SynthesisStudyResult, fig_path: Path, k: float, unit: str, **kw: Any) -> None:
