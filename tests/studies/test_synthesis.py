@@ -13,7 +13,7 @@ from leglab.studies import SynthesisStudyResult, path_synthesis
 from leglab.studies import synthesis as studies_synthesis
 from leglab.studies.synthesis import target_met
 
-from .cli_helpers import run
+from ..cli_helpers import run
 
 
 def _foot(m):

@@ -251,17 +251,7 @@ def optimize(
     assert isinstance(model, Linkage)
     tg = _parse_targets(targets, METRICS + (WALKER_FIELDS if machine is not None else ()))
     idx, lo, hi = _parse_vary(model, vary)
-    method = "nsga2" if method == "pareto" else method
-    if method not in ("de", "nsga2"):
-        raise ModelError(f"method: expected 'de' or 'nsga2', got {method!r}")
-    if method == "nsga2":
-        require("synth", "NSGA-II search")  # before any work
-    if int(budget) < 100:
-        raise ModelError(f"budget: at least 100 evaluations, got {budget}")
-    cons = dict(constraints or {})
-    unknown = set(cons) - {"full_rotation", "min_transmission_angle", "max_foot_speed_ratio"}
-    if unknown:
-        raise ModelError(f"constraints: unknown keys {sorted(unknown)} (full_rotation, min_transmission_angle, max_foot_speed_ratio)")
+    method, cons = _check_options(method, budget, constraints)
     sense = machine.rig_leg(0).sense if machine is not None else model.sense  # the crank's running direction
     ev = _Evaluator(model, idx, samples, stance, sense * 2 * np.pi * speed_rpm / 60.0, load,
                     any(k.startswith("torque") for k, _, _ in tg), machine)
@@ -309,6 +299,23 @@ def optimize(
     finally:
         numba.set_num_threads(threads_before)
     return _report(pb, model, vary, bud, u_best, front, start, fails, stats["feasible"], method, evaluate, restarts)
+
+
+def _check_options(method: str, budget: int, constraints: Mapping[str, Any] | None) -> tuple[str, dict[str, Any]]:
+    """The search method (``"pareto"`` read as ``"nsga2"``, whose extra is checked before any
+    work) and the constraints, or a one-line error; the budget's floor."""
+    method = "nsga2" if method == "pareto" else method
+    if method not in ("de", "nsga2"):
+        raise ModelError(f"method: expected 'de' or 'nsga2', got {method!r}")
+    if method == "nsga2":
+        require("synth", "NSGA-II search")  # before any work
+    if int(budget) < 100:
+        raise ModelError(f"budget: at least 100 evaluations, got {budget}")
+    cons = dict(constraints or {})
+    unknown = set(cons) - {"full_rotation", "min_transmission_angle", "max_foot_speed_ratio"}
+    if unknown:
+        raise ModelError(f"constraints: unknown keys {sorted(unknown)} (full_rotation, min_transmission_angle, max_foot_speed_ratio)")
+    return method, cons
 
 
 def _search_de(pb: GaitProblem, bud: Budget, rng: np.random.Generator, u0: Array, polish: bool) -> tuple[Array, int]:

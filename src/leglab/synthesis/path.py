@@ -549,6 +549,43 @@ def synthesize_path(
             raise BudgetSpent
         bud.evaluations += n
 
+    local = _local_stage(pb, bud, count, evaluate, foot_at, lsq_best)
+
+    u0 = pb.u_of(x_start) if x_start is not None else None
+    # settings chosen on bench/bench_synthesis.py: short stalls restart, a least-squares stage every
+    # 10 generations from the best or one of the best fifth
+    res = differential_evolution(bud, D, rng=rng, x0=u0, local=local, pop=max(20, min(40, 8 * D)), stall=30,
+                                 local_every=10, rel_tol=1e-6, local_pick=True,
+                                 final_reserve=min(int(budget) // 5, 30 * (D + K + 1) + 3))
+    if res.f >= 1.0:
+        worst = max(fails, key=lambda k: fails[k]) if fails else -1
+        what = (f"dyad {model.names[model.steps[worst].point]} could not close ({fails[worst]} of {bud.evaluations} designs)"
+                if worst >= 0 else "no design assembled")
+        raise ConvergenceError(f"no design that assembles over the whole turn found in {bud.evaluations} evaluations; "
+                               f"the constraint that failed most: {what}. Widen or move the bounds.")
+    # the reported design: the local stage's (exact matched angles) or the search's best
+    bud.limit = int(budget)  # the reserve is for the report
+    if lsq_best["u"] is not None and lsq_best["f"] <= res.f:
+        u, theta, sg = lsq_best["u"], lsq_best["theta"], lsq_best["sense"]
+    else:
+        u = res.u
+        count(1)
+        ev = evaluate(pb, pb.x_of(u[None, :]))
+        theta, sg = ev.theta[0], float(ev.sense[0])
+    x = pb.x_of(u[None, :])[0]
+    theta = _refine_theta(pb, x, theta, sg, bud, count, foot_at)
+    return _finish(pb, x, theta, int(sg), bud, res.restarts, tolerance)
+
+
+def _local_stage(pb: PathProblem, bud: Budget, count: Callable[[int], None],
+                 evaluate: Callable[[PathProblem, Array], Evaluation],
+                 foot_at: Callable[[PathProblem, Array, Array], tuple[Array, Array, Array]],
+                 lsq_best: dict[str, Any]) -> Callable[[Array, float], tuple[Array, float] | None]:
+    """The local stage differential evolution hands a run's best to: least squares over the design
+    and (untimed) the matched angles, through the budget (``count``), then the full check of the
+    design over the whole turn; the best it finds is kept in ``lsq_best`` (with its exact angles)."""
+    K, D = len(pb.targets), pb.dim
+
     def local(u: Array, fu: float) -> tuple[Array, float] | None:
         if fu >= 1.0 or bud.remaining < 3:
             return None  # no feasible design in this run
@@ -590,28 +627,14 @@ def synthesize_path(
                 return uz, min(val, float(ev2[0]))
         return None
 
-    u0 = pb.u_of(x_start) if x_start is not None else None
-    # settings chosen on bench/bench_synthesis.py: short stalls restart, a least-squares stage every
-    # 10 generations from the best or one of the best fifth
-    res = differential_evolution(bud, D, rng=rng, x0=u0, local=local, pop=max(20, min(40, 8 * D)), stall=30,
-                                 local_every=10, rel_tol=1e-6, local_pick=True,
-                                 final_reserve=min(int(budget) // 5, 30 * (D + K + 1) + 3))
-    if res.f >= 1.0:
-        worst = max(fails, key=lambda k: fails[k]) if fails else -1
-        what = (f"dyad {model.names[model.steps[worst].point]} could not close ({fails[worst]} of {bud.evaluations} designs)"
-                if worst >= 0 else "no design assembled")
-        raise ConvergenceError(f"no design that assembles over the whole turn found in {bud.evaluations} evaluations; "
-                               f"the constraint that failed most: {what}. Widen or move the bounds.")
-    # the reported design: the local stage's (exact matched angles) or the search's best
-    bud.limit = int(budget)  # the reserve is for the report
-    if lsq_best["u"] is not None and lsq_best["f"] <= res.f:
-        u, theta, sg = lsq_best["u"], lsq_best["theta"], lsq_best["sense"]
-    else:
-        u = res.u
-        count(1)
-        ev = evaluate(pb, pb.x_of(u[None, :]))
-        theta, sg = ev.theta[0], float(ev.sense[0])
-    x = pb.x_of(u[None, :])[0]
+    return local
+
+
+def _refine_theta(pb: PathProblem, x: Array, theta: Array, sg: float, bud: Budget, count: Callable[[int], None],
+                  foot_at: Callable[[PathProblem, Array, Array], tuple[Array, Array, Array]]) -> Array:
+    """Untimed, the matched angles of the design ``x`` to the last digit, the design held (when
+    the budget has room); otherwise ``theta`` as it is."""
+    K = len(pb.targets)
     if pb.timing is None and bud.remaining > K + 3:  # the matched angles to the last digit, the design held
         X1 = x[None, :]
 
@@ -624,7 +647,7 @@ def synthesize_path(
         th2, c2 = least_squares_stage(res_theta, theta, theta - np.pi, theta + np.pi, max_evals=bud.remaining, count=count)
         if c2 < c1 and _ordered(th2 % TWO_PI, sg):
             theta = th2 % TWO_PI
-    return _finish(pb, x, theta, int(sg), bud, res.restarts, tolerance)
+    return theta
 
 
 def _start_vector(pb: PathProblem, start: Mapping[str, float] | None) -> Array | None:
