@@ -32,9 +32,10 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import ConvergenceError, ModelError
 from ..linkage.locks import find_locks
 from ..linkage.model import Linkage, StepKind
+from .result import SynthesisResult
 from .search import Budget, BudgetSpent, bounds, differential_evolution, least_squares_stage
 
-__all__ = ["PathProblem", "PathResult", "path_problem", "evaluate", "synthesize_path", "FRAME_VARIABLES"]
+__all__ = ["PathProblem", "path_problem", "evaluate", "synthesize_path", "FRAME_VARIABLES"]
 
 Array = NDArray[np.float64]
 FRAME_VARIABLES = ("phase", "rotation", "shift_x", "shift_y")
@@ -406,37 +407,6 @@ def objective(problem: PathProblem, ev: Evaluation) -> Array:
     return np.where(ev.violation > 0, 1.0 + np.minimum(ev.violation, 1.0), e / (1.0 + e))
 
 
-@dataclass(frozen=True, eq=False)
-class PathResult:
-    """The design that passes closest to the targets.
-
-    ``model`` (a full linkage; it assembles over the whole turn), ``x`` (design variables, SI),
-    ``error`` (the literature's: sum of squared distances, m^2), ``theta`` (matched crank angles
-    of the saved model, rad), ``reached`` ``(K, 2)`` (the foot there, m), ``distance`` ``(K,)``,
-    ``met`` ``(K,)`` (within ``tolerance``), ``sense`` (+1 counter-clockwise), ``evaluations``
-    (every design evaluated, at most the budget), ``history`` (best objective so far against
-    evaluations), ``restarts``."""
-
-    model: Linkage
-    x: dict[str, float]
-    error: float
-    theta: Array
-    targets: Array
-    reached: Array
-    distance: Array
-    met: NDArray[np.bool_]
-    tolerance: float
-    sense: int
-    evaluations: int
-    history: list[tuple[int, float]]
-    restarts: int
-    message: str
-
-    @property
-    def rms_distance(self) -> float:
-        return float(np.sqrt(np.mean(self.distance**2)))
-
-
 def path_problem(
     model: Linkage,
     points: ArrayLike,
@@ -507,7 +477,7 @@ def synthesize_path(
     start: Mapping[str, float] | None = None,
     evaluate: Callable[[PathProblem, Array], Evaluation] = evaluate,
     foot_at: Callable[[PathProblem, Array, Array], tuple[Array, Array, Array]] = foot_at,
-) -> PathResult:
+) -> SynthesisResult:
     """The design whose foot passes the ordered ``points`` ``(K, 2)`` (m), at the crank angles
     ``timing`` ``(K,)`` (rad) when given, with the least sum of squared distances.
 
@@ -531,6 +501,15 @@ def synthesize_path(
         The design evaluations the search calls (:func:`evaluate`: designs ``(B, D)`` over the
         whole cycle; :func:`foot_at`: the foot at given crank angles); every design passed to
         either counts against the budget. Replaced only to observe them (a test counts them).
+
+    Returns
+    -------
+    SynthesisResult
+        ``model`` (a full linkage; it assembles over the whole turn), ``x`` / ``design`` (the
+        design variables, SI), ``fun`` = ``error`` (sum of squared distances, m^2), ``theta``
+        ``(K,)`` (matched crank angles of the saved model, rad), ``targets``, ``reached`` ``(K, 2)``,
+        ``distance`` and ``met`` ``(K,)``, ``tolerance``, ``sense`` (+1 counter-clockwise), ``nfev``
+        (every design evaluated, at most the budget), ``history``, ``restarts``.
 
     Raises
     ------
@@ -569,6 +548,43 @@ def synthesize_path(
         if n > bud.remaining:
             raise BudgetSpent
         bud.evaluations += n
+
+    local = _local_stage(pb, bud, count, evaluate, foot_at, lsq_best)
+
+    u0 = pb.u_of(x_start) if x_start is not None else None
+    # settings chosen on bench/bench_synthesis.py: short stalls restart, a least-squares stage every
+    # 10 generations from the best or one of the best fifth
+    res = differential_evolution(bud, D, rng=rng, x0=u0, local=local, pop=max(20, min(40, 8 * D)), stall=30,
+                                 local_every=10, rel_tol=1e-6, local_pick=True,
+                                 final_reserve=min(int(budget) // 5, 30 * (D + K + 1) + 3))
+    if res.f >= 1.0:
+        worst = max(fails, key=lambda k: fails[k]) if fails else -1
+        what = (f"dyad {model.names[model.steps[worst].point]} could not close ({fails[worst]} of {bud.evaluations} designs)"
+                if worst >= 0 else "no design assembled")
+        raise ConvergenceError(f"no design that assembles over the whole turn found in {bud.evaluations} evaluations; "
+                               f"the constraint that failed most: {what}. Widen or move the bounds.")
+    # the reported design: the local stage's (exact matched angles) or the search's best
+    bud.limit = int(budget)  # the reserve is for the report
+    if lsq_best["u"] is not None and lsq_best["f"] <= res.f:
+        u, theta, sg = lsq_best["u"], lsq_best["theta"], lsq_best["sense"]
+    else:
+        u = res.u
+        count(1)
+        ev = evaluate(pb, pb.x_of(u[None, :]))
+        theta, sg = ev.theta[0], float(ev.sense[0])
+    x = pb.x_of(u[None, :])[0]
+    theta = _refine_theta(pb, x, theta, sg, bud, count, foot_at)
+    return _finish(pb, x, theta, int(sg), bud, res.restarts, tolerance)
+
+
+def _local_stage(pb: PathProblem, bud: Budget, count: Callable[[int], None],
+                 evaluate: Callable[[PathProblem, Array], Evaluation],
+                 foot_at: Callable[[PathProblem, Array, Array], tuple[Array, Array, Array]],
+                 lsq_best: dict[str, Any]) -> Callable[[Array, float], tuple[Array, float] | None]:
+    """The local stage differential evolution hands a run's best to: least squares over the design
+    and (untimed) the matched angles, through the budget (``count``), then the full check of the
+    design over the whole turn; the best it finds is kept in ``lsq_best`` (with its exact angles)."""
+    K, D = len(pb.targets), pb.dim
 
     def local(u: Array, fu: float) -> tuple[Array, float] | None:
         if fu >= 1.0 or bud.remaining < 3:
@@ -611,28 +627,14 @@ def synthesize_path(
                 return uz, min(val, float(ev2[0]))
         return None
 
-    u0 = pb.u_of(x_start) if x_start is not None else None
-    # settings chosen on bench/bench_synthesis.py: short stalls restart, a least-squares stage every
-    # 10 generations from the best or one of the best fifth
-    res = differential_evolution(bud, D, rng=rng, x0=u0, local=local, pop=max(20, min(40, 8 * D)), stall=30,
-                                 local_every=10, rel_tol=1e-6, local_pick=True,
-                                 final_reserve=min(int(budget) // 5, 30 * (D + K + 1) + 3))
-    if res.f >= 1.0:
-        worst = max(fails, key=lambda k: fails[k]) if fails else -1
-        what = (f"dyad {model.names[model.steps[worst].point]} could not close ({fails[worst]} of {bud.evaluations} designs)"
-                if worst >= 0 else "no design assembled")
-        raise ConvergenceError(f"no design that assembles over the whole turn found in {bud.evaluations} evaluations; "
-                               f"the constraint that failed most: {what}. Widen or move the bounds.")
-    # the reported design: the local stage's (exact matched angles) or the search's best
-    bud.limit = int(budget)  # the reserve is for the report
-    if lsq_best["u"] is not None and lsq_best["f"] <= res.f:
-        u, theta, sg = lsq_best["u"], lsq_best["theta"], lsq_best["sense"]
-    else:
-        u = res.u
-        count(1)
-        ev = evaluate(pb, pb.x_of(u[None, :]))
-        theta, sg = ev.theta[0], float(ev.sense[0])
-    x = pb.x_of(u[None, :])[0]
+    return local
+
+
+def _refine_theta(pb: PathProblem, x: Array, theta: Array, sg: float, bud: Budget, count: Callable[[int], None],
+                  foot_at: Callable[[PathProblem, Array, Array], tuple[Array, Array, Array]]) -> Array:
+    """Untimed, the matched angles of the design ``x`` to the last digit, the design held (when
+    the budget has room); otherwise ``theta`` as it is."""
+    K = len(pb.targets)
     if pb.timing is None and bud.remaining > K + 3:  # the matched angles to the last digit, the design held
         X1 = x[None, :]
 
@@ -645,7 +647,7 @@ def synthesize_path(
         th2, c2 = least_squares_stage(res_theta, theta, theta - np.pi, theta + np.pi, max_evals=bud.remaining, count=count)
         if c2 < c1 and _ordered(th2 % TWO_PI, sg):
             theta = th2 % TWO_PI
-    return _finish(pb, x, theta, int(sg), bud, res.restarts, tolerance)
+    return theta
 
 
 def _start_vector(pb: PathProblem, start: Mapping[str, float] | None) -> Array | None:
@@ -664,7 +666,7 @@ def _start_vector(pb: PathProblem, start: Mapping[str, float] | None) -> Array |
 
 
 def _finish(pb: PathProblem, x: Array, theta: Array, sense: int, bud: Budget, restarts: int,
-            tolerance: float | None) -> PathResult:
+            tolerance: float | None) -> SynthesisResult:
     K = len(pb.targets)
     model = pb.linkage(x)
     locks = find_locks(model)
@@ -680,10 +682,10 @@ def _finish(pb: PathProblem, x: Array, theta: Array, sense: int, bud: Budget, re
     desc = (f"{pb.model.description + '; ' if pb.model.description else ''}synthesised by leglab: foot path through "
             f"{K} {'timed ' if pb.timing is not None else ''}points, sum of squared distances {err:.4g} m^2")
     model = replace(model, description=desc)
-    return PathResult(model=model, x=dict(zip(pb.names, (float(v) for v in x), strict=True)), error=err, theta=theta,
-                      targets=pb.targets, reached=reached, distance=dist, met=dist <= tol, tolerance=tol, sense=sense,
-                      evaluations=bud.evaluations, history=list(bud.history), restarts=restarts,
-                      message=f"{bud.evaluations} evaluations, {restarts} restarts")
+    return SynthesisResult(x=x, fun=err, nfev=bud.evaluations, success=True,
+                           message=f"{bud.evaluations} evaluations, {restarts} restarts", history=list(bud.history),
+                           model=model, names=pb.names, restarts=restarts, error=err, theta=theta, targets=pb.targets,
+                           reached=reached, distance=dist, met=dist <= tol, tolerance=tol, sense=sense)
 
 
 def _rounded(pb: PathProblem, model: Linkage, theta: Array) -> tuple[Linkage, Array]:
@@ -717,3 +719,13 @@ def _sig(a: Array, digits: int) -> Array:
     f = 10.0 ** (digits - 1 - mag)
     out[nz] = np.round(a[nz] * f) / f
     return out
+
+
+def __getattr__(name: str) -> Any:
+    if name == "PathResult":  # deprecated for one release: the one result type
+        import warnings
+
+        warnings.warn("leglab.synthesis.path.PathResult is deprecated; use leglab.synthesis.SynthesisResult",
+                      DeprecationWarning, stacklevel=2)
+        return SynthesisResult
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
