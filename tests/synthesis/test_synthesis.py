@@ -676,3 +676,29 @@ def test_old_result_names_warn_and_give_the_same_values(two_results):
         back = pickle.loads(pickle.dumps(path))
         np.testing.assert_array_equal(back.x, path.x)
         assert back.design == path.design
+
+
+def test_synth_through_points_passed_clockwise_saves_a_clockwise_design(capsys, tmp_path):
+    """Issue 24, item 5: the JSON said crank_sense -1 and the file said ccw, so the saved design,
+    animated or walked, passed the points in reverse order. Saved, loaded and evaluated again:
+    the same error, and the points come in order as the saved crank turns."""
+    fb = leglab.load("fourbar")
+    th = np.radians(np.arange(360.0, 0.0, -40.0))  # the foot's points in clockwise crank order
+    pts = leglab.linkage.assemble(fb, th).point("P") * 1000
+    csv = tmp_path / "cw.csv"
+    csv.write_text("x,y\n" + "".join(f"{x:.17g},{y:.17g}\n" for x, y in pts))
+    start = tmp_path / "start.yaml"
+    start.write_text(leglab.io.dumps(_perturbed(fb, ["AC", "BC"], 1.04), length="mm"))
+    best = tmp_path / "best.yaml"
+    code, out, err = run(capsys, "synth", str(start), "--through", str(csv), "--vary", "AC=50mm:62mm", "--vary", "BC=45mm:56mm",
+                         "--budget", "1500", "-o", str(best), "--json")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["crank_sense"] == -1
+    saved = leglab.load(best)
+    assert saved.sense == -1.0 and "sense: cw" in best.read_text()
+    matched = np.radians(d["matched_crank_angles_deg"])
+    again = leglab.linkage.assemble(saved, matched).point("P") * 1000
+    np.testing.assert_allclose(np.sum((again - pts) ** 2), d["error_mm2"], rtol=1e-6, atol=1e-12)
+    turned = (saved.sense * np.diff(matched)) % (2 * np.pi)  # the crank's travel from point to point
+    assert np.sum(turned) < 2 * np.pi

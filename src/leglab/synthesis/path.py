@@ -681,7 +681,8 @@ def _finish(pb: PathProblem, x: Array, theta: Array, sense: int, bud: Budget, re
     tol = 1e-3 * np.sqrt(pb.spread2) if tolerance is None else float(tolerance)
     desc = (f"{pb.model.description + '; ' if pb.model.description else ''}synthesised by leglab: foot path through "
             f"{K} {'timed ' if pb.timing is not None else ''}points, sum of squared distances {err:.4g} m^2")
-    model = replace(model, description=desc)
+    # untimed, the points are passed in order as the crank turns in ``sense``: the design's motor turns it so
+    model = replace(model, description=desc, sense=float(sense) if pb.timing is None else model.sense)
     return SynthesisResult(x=x, fun=err, nfev=bud.evaluations, success=True,
                            message=f"{bud.evaluations} evaluations, {restarts} restarts", history=list(bud.history),
                            model=model, names=pb.names, restarts=restarts, error=err, theta=theta, targets=pb.targets,
