@@ -42,9 +42,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .._extras import missing
+from .._types import Array
 
 try:
     import ezdxf
@@ -57,6 +57,7 @@ except ImportError as exc:
 
 from ..chain.model import SerialChain
 from ..errors import AssemblyError, ModelError
+from ..geometry import convex_hull
 from ..linkage import assemble_numpy
 from ..linkage.model import Linkage, StepKind
 from ..safefile import atomic_write, check_file_target
@@ -64,7 +65,7 @@ from ..walker.model import Walker
 
 __all__ = ["Part", "CutSheet", "Written", "FORMATS", "layout", "to_dxf", "to_svg", "write"]
 
-Array = NDArray[np.float64]
+_TURN_TOL = 1e-9  # a hull vertex counts where the outline turns by more than this (of the part's extent)
 
 FORMATS = ("dxf", "svg")
 """Formats of a cut sheet, named as the file extension."""
@@ -107,7 +108,7 @@ class Part:
 
     def hull(self) -> Array:
         """(m, 2) the convex hull of the points, counter-clockwise, mm (two points for a strip)."""
-        return _hull(self.points)
+        return convex_hull(self.points, rel_tol=_TURN_TOL)
 
 
 @dataclass(frozen=True, eq=False)
@@ -255,31 +256,6 @@ _KNOWN_EXTENSIONS = {"dxf", "svg", "csv", "png", "pdf", "json", "yaml", "yml", "
 # ----------------------------------------------------------------------------- geometry
 
 
-def _hull(points: Array) -> Array:
-    """Convex hull, counter-clockwise, without collinear or repeated vertices: (m, 2), m >= 2
-    (two points for collinear input). Andrew's monotone chain; a turn counts when it bends
-    by more than 1e-9 of the points' extent."""
-    pts = sorted({(float(x), float(y)) for x, y in points})
-    if len(pts) < 3:
-        return np.array(pts, dtype=float)
-    tol = 1e-9 * max(np.ptp(np.asarray(pts), axis=0).max(), 1e-300) ** 2
-
-    def chain(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
-        out: list[tuple[float, float]] = []
-        for p in seq:
-            while len(out) >= 2:
-                (ax, ay), (bx, by) = out[-2], out[-1]
-                if (bx - ax) * (p[1] - ay) - (by - ay) * (p[0] - ax) > tol:
-                    break
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = chain(pts), chain(pts[::-1])
-    hull = lower[:-1] + upper[:-1]
-    return np.array(hull if len(hull) >= 2 else [pts[0], pts[-1]], dtype=float)
-
-
 def outline_bulges(hull: Array, radius: float) -> list[tuple[float, float, float]]:
     """The outline at ``radius`` round a convex hull as ``(x, y, bulge)`` vertices of a closed
     polyline: at each hull vertex an arc (bulge ``tan(sweep / 4)``), then a straight edge."""
@@ -309,7 +285,7 @@ def _rot(angle: float) -> Array:
 def _placement_angle(points: Array, radius: float, max_width: float) -> float:
     """Rotation giving the minimum-area bounding box of the offset hull, long side along x
     (upright if that side is longer than ``max_width``)."""
-    hull = _hull(points)
+    hull = convex_hull(points, rel_tol=_TURN_TOL)
     best: tuple[float, float] | None = None
     for i in range(len(hull)):
         e = hull[(i + 1) % len(hull)] - hull[i]
@@ -564,7 +540,7 @@ def _arrange(todo: list[tuple[str, _Link]], R: float, W: float, clear: float) ->
     for name, ln in todo:
         ang = _placement_angle(ln.points, R, W - 2 * clear)
         q = ln.points @ _rot(ang).T
-        hull = _hull(q)
+        hull = convex_hull(q, rel_tol=_TURN_TOL)
         lo = hull.min(axis=0) - R
         w, h = np.ptp(hull, axis=0) + 2 * R
         items.append((name, ln, ang, q - lo, float(w), float(h)))

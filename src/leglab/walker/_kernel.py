@@ -30,6 +30,7 @@ import numpy as np
 from numba import njit
 
 from .._threads import readonly, run_parts, workers
+from ..geometry._kernel import boundary_margin, insert_point, monotone_chain
 
 
 @njit(cache=True, inline="always")
@@ -102,53 +103,13 @@ def _support_margin(Px, Py, contact, qx, qy, out):  # pragma: no cover - compile
 def _margin_one(Px, Py, contact, qx, qy, out, m, K, xs, ys, hx, hy):  # pragma: no cover - compiled
     n = 0
     for k in range(K):
-        if contact[m, k]:
-            # insertion by (x, y), skipping duplicates
-            x, y = Px[m, k], Py[m, k]
-            pos = n
-            while pos > 0 and (xs[pos - 1] > x or (xs[pos - 1] == x and ys[pos - 1] > y)):
-                pos -= 1
-            if pos > 0 and abs(xs[pos - 1] - x) < 1e-12 and abs(ys[pos - 1] - y) < 1e-12:
-                continue
-            for t in range(n, pos, -1):
-                xs[t] = xs[t - 1]
-                ys[t] = ys[t - 1]
-            xs[pos] = x
-            ys[pos] = y
-            n += 1
+        if contact[m, k]:  # sorted by (x, y), skipping duplicates
+            n = insert_point(xs, ys, n, Px[m, k], Py[m, k], 1e-12)
     if n == 0:
         out[m] = -np.inf
         return
-    # Andrew's monotone chain (counter-clockwise hull)
-    h = 0
-    for t in range(n):
-        while h >= 2 and (hx[h - 1] - hx[h - 2]) * (ys[t] - hy[h - 2]) - (hy[h - 1] - hy[h - 2]) * (xs[t] - hx[h - 2]) <= 1e-18:
-            h -= 1
-        hx[h] = xs[t]
-        hy[h] = ys[t]
-        h += 1
-    lower = h + 1
-    for t in range(n - 2, -1, -1):
-        while h >= lower and (hx[h - 1] - hx[h - 2]) * (ys[t] - hy[h - 2]) - (hy[h - 1] - hy[h - 2]) * (xs[t] - hx[h - 2]) <= 1e-18:
-            h -= 1
-        hx[h] = xs[t]
-        hy[h] = ys[t]
-        h += 1
-    h = max(h - 1, 1)  # the last point repeats the first
-    # distance to the boundary and inside test
-    dmin = np.inf
-    inside = h >= 3
-    for t in range(h):
-        ax, ay = hx[t], hy[t]
-        bx, by = hx[(t + 1) % h], hy[(t + 1) % h]
-        ex, ey = bx - ax, by - ay
-        L2 = ex * ex + ey * ey
-        u = 0.0 if L2 == 0 else min(max(((qx[m] - ax) * ex + (qy[m] - ay) * ey) / L2, 0.0), 1.0)
-        dx, dy = qx[m] - (ax + u * ex), qy[m] - (ay + u * ey)
-        dmin = min(dmin, np.sqrt(dx * dx + dy * dy))
-        if h >= 3 and ex * (qy[m] - ay) - ey * (qx[m] - ax) < 0:
-            inside = False
-    out[m] = dmin if inside else -dmin
+    h = monotone_chain(xs, ys, n, hx, hy, 1e-18)
+    out[m] = boundary_margin(hx, hy, h, qx[m], qy[m])
 
 
 @njit(cache=True, nogil=True)
@@ -214,8 +175,6 @@ def _frame_feet(F, n, h, G, tol, wx, wy, hz, contact):  # pragma: no cover - com
             z = h[m] + nx * fx + ny * fy + nz * fz
             hz[m, k] = z
             contact[m, k] = z - (G[0, 0] if level else G[m, k]) <= tol
-
-
 
 
 @njit(cache=True, inline="always")
