@@ -8,13 +8,18 @@ Transforms are named by frames: ``T_a_b`` maps coordinates in frame *b* to frame
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from ._types import Array
 from .errors import ModelError
 
 __all__ = [
     "rot_x",
     "rot_z",
+    "rotation_rpy",
+    "rpy_from_matrix",
+    "rpy_from_quat",
+    "quat_from_rpy",
     "transform",
     "inverse_transform",
     "rotation_log",
@@ -22,8 +27,6 @@ __all__ = [
     "check_transform",
     "as_finite",
 ]
-
-Array = NDArray[np.float64]
 
 
 def as_finite(x: ArrayLike, name: str) -> Array:
@@ -57,6 +60,72 @@ def rot_z(angle: ArrayLike) -> Array:
     c, s = np.cos(a), np.sin(a)
     o, z = np.ones_like(a), np.zeros_like(a)
     return np.stack([c, -s, z, s, c, z, z, z, o], axis=-1).reshape(a.shape + (3, 3))
+
+
+def rotation_rpy(roll: ArrayLike, pitch: ArrayLike, yaw: ArrayLike) -> Array:
+    """``R = Rz(yaw) Ry(pitch) Rx(roll)`` (URDF's ``rpy``, a walk's body attitude), shape
+    ``(..., 3, 3)`` over the broadcast shape of the three angles (rad).
+
+    >>> rotation_rpy(0.0, 0.0, np.pi / 2).round(12)
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [-0.,  0.,  1.]])
+    """
+    r, p, y = (np.asarray(a, float) for a in (roll, pitch, yaw))
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.stack([
+        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], axis=-1),
+        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], axis=-1),
+        np.stack([-sp, cp * sr, cp * cr], axis=-1),
+    ], axis=-2)
+
+
+def rpy_from_matrix(R: ArrayLike) -> Array:
+    """``(roll, pitch, yaw)`` ``(..., 3)`` of rotations ``R = Rz(yaw) Ry(pitch) Rx(roll)``
+    ``(..., 3, 3)``, pitch in ``[-pi/2, pi/2]`` (the inverse of :func:`rotation_rpy`)."""
+    R = np.asarray(R, float)
+    return np.stack([np.arctan2(R[..., 2, 1], R[..., 2, 2]), np.arctan2(-R[..., 2, 0], np.hypot(R[..., 2, 1], R[..., 2, 2])),
+                     np.arctan2(R[..., 1, 0], R[..., 0, 0])], axis=-1)
+
+
+def rpy_from_quat(quat: ArrayLike) -> Array:
+    """``(roll, pitch, yaw)`` ``(..., 3)`` of unit quaternions ``(..., 4)`` ordered
+    ``(w, x, y, z)`` (MuJoCo's), for ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
+
+    The sine of the pitch is clipped to ``[-1, 1]`` (a NaN one counts as 1, as Python's
+    ``min``/``max`` take it).
+
+    >>> rpy_from_quat([np.cos(0.15), 0.0, np.sin(0.15), 0.0]).round(12).tolist()
+    [0.0, 0.3, 0.0]
+    """
+    q = np.asarray(quat, float)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    s = 2 * (w * y - z * x)
+    s = np.where(s < 1.0, s, 1.0)
+    s = np.where(s > -1.0, s, -1.0)
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.stack([roll, np.arcsin(s), yaw], axis=-1)
+
+
+def quat_from_rpy(roll: ArrayLike, pitch: ArrayLike, yaw: ArrayLike = 0.0) -> Array:
+    """Unit quaternions ``(..., 4)`` ordered ``(w, x, y, z)`` (MuJoCo's) of ``R = Rz(yaw)
+    Ry(pitch) Rx(roll)``, over the broadcast shape of the angles (rad).
+
+    The product ``q_z (q_y q_x)``: ``q_y q_x = (cp cr, cp sr, sp cr, -sp sr)`` of the half
+    angles, then the yaw factor where the yaw is not zero (a zero yaw leaves ``q_y q_x``
+    exactly, signed zeros included).
+
+    >>> quat_from_rpy(0.0, 0.3, 0.0).round(12).tolist() == [round(np.cos(0.15), 12), 0.0, round(np.sin(0.15), 12), -0.0]
+    True
+    """
+    r, p, y = (np.asarray(a, float) / 2 for a in (roll, pitch, yaw))
+    cr, sr, cp, sp = np.cos(r), np.sin(r), np.cos(p), np.sin(p)
+    w, x, v, z = cp * cr, cp * sr, sp * cr, -sp * sr
+    cy, sy = np.cos(y), np.sin(y)
+    q = np.stack([w, x, v, z], axis=-1)
+    qz = np.stack([cy * w - sy * z, cy * x - sy * v, cy * v + sy * x, cy * z + sy * w], axis=-1)
+    return np.where((y == 0)[..., None], q, qz)
 
 
 def transform(R: ArrayLike, p: ArrayLike) -> Array:

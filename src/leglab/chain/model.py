@@ -10,13 +10,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._types import Array
 from ..errors import ModelError
 from ..mobility import Topology
-from ..spatial import check_transform
+from ..spatial import check_transform, rpy_from_matrix
 
 __all__ = ["Convention", "SerialChain", "serial_chain", "to_general", "joint_origins"]
-
-Array = NDArray[np.float64]
 
 
 class Convention(enum.StrEnum):
@@ -354,7 +353,4 @@ def joint_origins(model: SerialChain) -> tuple[Array, Array]:
     assert g.placement is not None
     P = g.placement.copy()
     P[0] = g.base @ P[0]
-    R = P[:, :3, :3]
-    rpy = np.stack([np.arctan2(R[:, 2, 1], R[:, 2, 2]), np.arctan2(-R[:, 2, 0], np.hypot(R[:, 2, 1], R[:, 2, 2])),
-                    np.arctan2(R[:, 1, 0], R[:, 0, 0])], axis=-1)
-    return P[:, :3, 3].copy(), rpy
+    return P[:, :3, 3].copy(), rpy_from_matrix(P[:, :3, :3])

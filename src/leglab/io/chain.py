@@ -11,6 +11,7 @@ from pydantic import Field, field_validator
 
 from ..chain.model import SerialChain, serial_chain
 from ..errors import ModelError
+from ..spatial import rotation_rpy
 from ._schema import _ANGLE, _LENGTH, Matrix4, Vec3, _inertia_matrix, _ModelSpec, _Strict
 
 
@@ -84,13 +85,6 @@ def _matrix(m: Matrix4 | None, key: str, length: float) -> np.ndarray | None:
     return a
 
 
-def _rpy(r: float, p: float, y: float) -> np.ndarray:
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
 def _placements(spec: SerialSpec, L: float, A: float) -> np.ndarray | None:
     """The joints' placements when the file places them by ``origin`` (general convention)."""
     js = spec.joints
@@ -107,7 +101,7 @@ def _placements(spec: SerialSpec, L: float, A: float) -> np.ndarray | None:
             raise ModelError(f"joints[{i}]: {', '.join(dh)} are DH parameters; a joint placed by an origin "
                              "takes none (put the offset in origin)")
         if j.origin is not None:
-            out[i, :3, :3] = _rpy(*(x * A for x in j.origin.rpy))
+            out[i, :3, :3] = rotation_rpy(*(x * A for x in j.origin.rpy))
             out[i, :3, 3] = np.asarray(j.origin.xyz) * L
     return out
 

@@ -13,18 +13,19 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._types import Array
 from ..chain.kinematics import forward_kinematics, link_frames
 from ..chain.model import SerialChain
 from ..errors import ModelError
+from ..geometry import convex_hull
 from ..linkage import assemble, foot_path, lock_ranges
 from ..linkage.assemble import check_params, solve_positions
 from ..linkage.gait import GaitMetrics, gait_metrics, stance_mask
 from ..linkage.model import Linkage, StepKind
+from ..spatial import rotation_rpy
 
 __all__ = ["LinkageState", "linkage_state", "bar_segments", "path_segments", "lock_message", "failing_dyad",
            "FailingDyad", "ChainPose", "chain_pose", "WalkFrames", "walk_frames", "convex_hull", "rotation_rpy"]
-
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True, eq=False)
@@ -181,18 +182,6 @@ def chain_pose(model: SerialChain, q: ArrayLike) -> ChainPose:
     return ChainPose(np.concatenate([F[:, :3, 3], T[None, :3, 3]]), F, T)
 
 
-def rotation_rpy(roll: ArrayLike, pitch: ArrayLike, yaw: ArrayLike) -> Array:
-    """``R = Rz(yaw) Ry(pitch) Rx(roll)``, shape ``(..., 3, 3)`` (the walk's body attitude)."""
-    r, p, y = (np.asarray(a, float) for a in (roll, pitch, yaw))
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    R = np.stack([
-        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], axis=-1),
-        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], axis=-1),
-        np.stack([-sp, cp * sr, cp * cr], axis=-1),
-    ], axis=-2)
-    return R
-
-
 @dataclass(frozen=True, eq=False)
 class WalkFrames:
     """A recorded walk made drawable, every array over the T recorded times.
@@ -261,26 +250,3 @@ def walk_frames(walker: object, result: object) -> WalkFrames:
     F = np.stack([feet["force_x"], np.zeros_like(feet["force_x"]), feet["force_z"]], axis=-1)
     return WalkFrames(s["t"], P, R, legs, np.stack([feet["x"], feet["y"], feet["z"]], axis=-1), np.nan_to_num(F),
                       np.asarray(feet["contact"] > 0, bool), np.stack(leg_feet, axis=1))
-
-
-def convex_hull(pts: ArrayLike) -> Array:
-    """Convex hull ``(M, 2)`` of points ``(K, 2)``, counter-clockwise (Andrew's monotone chain);
-    one or two points come back as they are (a point, a segment)."""
-    p = np.unique(np.asarray(pts, float).reshape(-1, 2), axis=0)
-    if len(p) <= 2:
-        return p
-
-    def half(points: Array) -> list[Array]:
-        out: list[Array] = []
-        for q in points:
-            while len(out) >= 2 and _cross(out[-2], out[-1], q) <= 0:
-                out.pop()
-            out.append(q)
-        return out
-
-    lower, upper = half(p), half(p[::-1])
-    return np.array(lower[:-1] + upper[:-1])
-
-
-def _cross(o: Array, a: Array, b: Array) -> float:
-    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))

@@ -26,29 +26,27 @@ and ``solimp = (0.99, 0.999, 0.001)`` (see :mod:`leglab.walker.mujoco` for the a
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from typing import Any
 
 import mujoco
 import numpy as np
-from numpy.typing import NDArray
 
+from .._types import Array
 from ..drive import DCMotor, IdealMotor
 from ..errors import ModelError
 from ..linkage import assemble
 from ..linkage.dynamics import equivalent_inertia, mass_properties
 from ..linkage.model import Linkage
-from ..terrain import Profile
-from .ground import Ground, _terrain_span, add_ground, contact_kw, ground, profiles
+from ..spatial import quat_from_rpy
+from ..terrain.tracks import Terrain, Tracks
+from .ground import Ground, _terrain_span, add_ground, contact_kw, ground
 from .leg_tree import GROUND, SHAFT, Closure, leg_tree
 from .model import Chassis, Leg, Walker, walker
 from .quasistatic import quasi_static
 
 __all__ = ["Built", "build", "to_xml", "loop_errors", "check_dt"]
 
-Array = NDArray[np.float64]
-Terrain = Profile | tuple[Profile, Profile]
 _G = mujoco.mjtGeom
 _J = mujoco.mjtJoint
 
@@ -153,7 +151,7 @@ def _new_spec(w: Walker, dt: float) -> Any:
     return spec
 
 
-def _start_pose(w: Walker, terrain: Terrain | None, distance: float, fixed: bool) -> _Pose:
+def _start_pose(w: Walker, terrain: Tracks | None, distance: float, fixed: bool) -> _Pose:
     """The quasi-static pose at shaft angle 0, standing on the ground at the terrain's start."""
     if fixed:
         return _Pose(0.0, 0.0, 0.0, 0.0)
@@ -169,7 +167,7 @@ def _start_pose(w: Walker, terrain: Terrain | None, distance: float, fixed: bool
                          "generate a longer profile or walk for less time")
     # start on the terrain's height under the body
     if terrain is not None:
-        z0 += max(float(np.max(p.height(x0 + feet_x[0]))) for p in profiles(terrain))
+        z0 += max(float(np.max(p.height(x0 + feet_x[0]))) for p in terrain.profiles)
     z0 += 2e-4
     return _Pose(x0, z0, pitch0, roll0)
 
@@ -180,10 +178,8 @@ def _start_pose(w: Walker, terrain: Terrain | None, distance: float, fixed: bool
 def _add_chassis(spec: Any, ch: Chassis, g: Ground, pose: _Pose, fixed: bool) -> Any:
     """The chassis body (free, or welded to the world when ``fixed``) and its box."""
     # R = Ry(pitch) Rx(roll): the quaternion product q_y q_x
-    cp, sp = math.cos(pose.pitch / 2), math.sin(pose.pitch / 2)
-    cr, sr = math.cos(pose.roll / 2), math.sin(pose.roll / 2)
     chassis = spec.worldbody.add_body(name="chassis", pos=[pose.x, 0.0, pose.z],
-                                      quat=[cp * cr, cp * sr, sp * cr, -sp * sr])
+                                      quat=[float(v) for v in quat_from_rpy(pose.roll, pose.pitch)])
     if not fixed:
         chassis.add_freejoint(name="root")
     chassis.mass = ch.mass
@@ -345,21 +341,23 @@ def build(
 ) -> Built:
     """The MuJoCo model of a machine (or of one linkage on a fixed hip, ``fixed=True``).
 
-    ``terrain``: a profile, or ``(left, right)`` profiles for two independent tracks;
+    ``terrain``: a profile, or ``(left, right)`` profiles for two independent tracks
+    (:class:`~leglab.terrain.Tracks`);
     ``distance``: the length of ground (m) the walk needs ahead of its start (sampled
     terrains must cover it: a shorter one is an error that says by how much)."""
     w, fixed = _as_walker(machine, motor, fixed)
     motor = w.motor if motor is None else motor
     check_dt(dt)
     g = ground(ground_preset)
+    tracks = None if terrain is None else Tracks.of(terrain)
     spec = _new_spec(w, dt)
-    pose = _start_pose(w, terrain, distance, fixed)
+    pose = _start_pose(w, tracks, distance, fixed)
     chassis = _add_chassis(spec, w.chassis, g, pose, fixed)
     feet = _add_shafts_and_legs(spec, chassis, w, motor)
     _tune_joints(spec, dt, joint_damping)
     _add_feet(spec, feet, w, g)
     if not fixed:
-        add_ground(spec, terrain, g, w, pose.x, distance)
+        add_ground(spec, tracks, g, w, pose.x, distance)
     drive, servo = _add_motor(spec, w, motor, dt)
     return _compiled(spec, w, feet, drive, servo, fixed)
 

@@ -15,29 +15,20 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from numpy.typing import NDArray
 
+from .._types import Array
+from ..spatial import rpy_from_quat
 from .build import Built, loop_errors
 from .ledger import Electric
 from .quasistatic import support_margin
 
 __all__ = ["Recorder", "SERIES", "FEET"]
 
-Array = NDArray[np.float64]
 
 SERIES = ("t", "x", "y", "z", "roll", "pitch", "yaw", "roll_rate", "pitch_rate", "yaw_rate", "vx", "vz", "crank_angle",
           "crank_speed", "crank_accel", "motor_torque", "current", "electrical_power", "mechanical_power",
           "feet_in_contact", "stability_margin", "loop_error")
 FEET = ("x", "y", "z", "force_x", "force_z", "normal_force", "friction_force", "slip_speed", "penetration", "contact")
-
-
-def _euler(quat: Array) -> tuple[float, float, float]:
-    """(roll, pitch, yaw) of R = Rz(yaw) Ry(pitch) Rx(roll) from a (w, x, y, z) quaternion."""
-    w, x, y, z = quat
-    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return roll, pitch, yaw
 
 
 class Recorder:
@@ -89,7 +80,7 @@ class Recorder:
             S["roll_rate"][k] = S["pitch_rate"][k] = S["yaw_rate"][k] = S["vx"][k] = S["vz"][k] = 0.0
         else:
             S["x"][k], S["y"][k], S["z"][k] = d.qpos[0:3]
-            S["roll"][k], S["pitch"][k], S["yaw"][k] = _euler(d.qpos[3:7])
+            S["roll"][k], S["pitch"][k], S["yaw"][k] = rpy_from_quat(d.qpos[3:7])
             S["roll_rate"][k], S["pitch_rate"][k], S["yaw_rate"][k] = d.qvel[3:6]
             S["vx"][k], S["vz"][k] = d.qvel[0], d.qvel[2]
 
