@@ -12,12 +12,13 @@ length), never newton metres. The usual engineering spellings of torque (``Nm``,
 from __future__ import annotations
 
 import functools
+import math
 import re
 from typing import Any, Literal
 
 from .errors import ModelError
 
-__all__ = ["quantity", "is_bare_number", "Dimension", "DIMENSION_OF"]
+__all__ = ["quantity", "is_bare_number", "Dimension", "DIMENSION_OF", "rpm_to_rad_s", "rad_s_to_rpm"]
 
 Dimension = Literal["length", "angle", "torque", "dimensionless", "count"]
 
@@ -35,6 +36,26 @@ DIMENSION_OF: dict[str, Dimension] = {
     **{k: "torque" for k in ("torque_peak", "torque_rms")},
     "feet_in_contact_min": "count",
 }
+
+
+def rpm_to_rad_s(rpm: Any) -> Any:
+    """Revolutions per minute as rad/s, ``2 pi rpm / 60`` (a number or an array, evaluated in
+    that order: the one formula every crank and motor speed goes through).
+
+    >>> rpm_to_rad_s(60.0) == 2 * math.pi
+    True
+    """
+    return 2 * math.pi * rpm / 60.0
+
+
+def rad_s_to_rpm(omega: Any) -> Any:
+    """rad/s as revolutions per minute, ``omega * 60 / (2 pi)`` (a number or an array, in that
+    order; the inverse of :func:`rpm_to_rad_s` up to rounding).
+
+    >>> rad_s_to_rpm(2 * math.pi)
+    60.0
+    """
+    return omega * 60 / (2 * math.pi)
 
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ModelError
+from ..units import rad_s_to_rpm, rpm_to_rad_s
 
 __all__ = ["IdealMotor", "DCMotor", "Motor"]
 
@@ -35,7 +36,7 @@ class IdealMotor:
 
     @property
     def omega(self) -> float:
-        return 2 * np.pi * self.rpm / 60.0
+        return rpm_to_rad_s(self.rpm)
 
     def describe(self) -> str:
         return f"ideal speed source, {self.rpm:g} rpm"
@@ -69,13 +70,13 @@ class DCMotor:
         if not all(np.isfinite(v) and v > 0 for v in vals):
             raise ModelError(f"DC motor: resistance, torque constant and voltage must be positive, got {vals}")
         return cls(stall_torque=torque_constant * voltage / resistance,
-                   no_load_rpm=voltage / torque_constant * 60 / (2 * np.pi), gear_ratio=gear_ratio,
+                   no_load_rpm=rad_s_to_rpm(voltage / torque_constant), gear_ratio=gear_ratio,
                    efficiency=efficiency, rotor_inertia=rotor_inertia, voltage=voltage)
 
     @property
     def torque_constant(self) -> float:
         """N m/A (= back-EMF constant, V s/rad), at the motor shaft."""
-        return self.voltage / (2 * np.pi * self.no_load_rpm / 60.0)
+        return self.voltage / rpm_to_rad_s(self.no_load_rpm)
 
     @property
     def resistance(self) -> float:
@@ -94,7 +95,7 @@ class DCMotor:
     @property
     def no_load_omega(self) -> float:
         """No-load crank speed, rad/s."""
-        return 2 * np.pi * self.no_load_rpm / 60.0 / self.gear_ratio
+        return rpm_to_rad_s(self.no_load_rpm) / self.gear_ratio
 
     @property
     def stall_crank_torque(self) -> float:

@@ -22,11 +22,14 @@ import numpy as np  # noqa: E402
 from numpy.typing import ArrayLike, NDArray  # noqa: E402
 
 from .._extras import missing  # noqa: E402
+from .._types import Array  # noqa: E402
 from ..chain.kinematics import forward_kinematics, link_frames  # noqa: E402
 from ..chain.model import SerialChain  # noqa: E402
 from ..errors import ModelError  # noqa: E402
 from ..linkage.model import Linkage  # noqa: E402
 from ..safefile import atomic_write  # noqa: E402
+from ..terrain.tracks import Tracks  # noqa: E402
+from ..units import rad_s_to_rpm  # noqa: E402
 
 __all__ = ["draw_linkage", "draw_chain", "foot_path", "animate_linkage", "animate_chain", "save_figure", "write_animation",
            "check_figure_path", "FIGURE_FORMATS", "ANIMATION_FORMATS", "response", "foot_over_terrain", "walk_series",
@@ -36,8 +39,6 @@ FIGURE_FORMATS = (".png", ".svg", ".pdf")
 """Still figures: the format follows the file's extension (Matplotlib's writers)."""
 ANIMATION_FORMATS = (".gif", ".mp4")
 """Animations: GIF (Pillow) or MP4 (H.264 by the ffmpeg that the ``imageio-ffmpeg`` wheel carries)."""
-
-Array = NDArray[np.float64]
 
 
 def draw_linkage(model: Linkage, xy: Array, *, ax: Any = None, path: Array | None = None, title: str | None = None) -> Any:
@@ -308,7 +309,7 @@ def walk_series(walks: list[Any], labels: list[str], *, title: str) -> Any:
     panels = [
         ("z", 1000.0, "body height (mm)"), ("pitch", 180 / np.pi, "body pitch (deg, + nose down)"),
         ("feet_in_contact", 1.0, "feet in contact"), (None, 1.0, "total normal force (N)"),
-        ("stability_margin", 1000.0, "stability margin (mm)"), ("crank_speed", 60 / (2 * np.pi), "crank speed (rpm)"),
+        ("stability_margin", 1000.0, "stability margin (mm)"), ("crank_speed", rad_s_to_rpm(1.0), "crank speed (rpm)"),
         ("motor_torque", 1000.0, "motor torque at the crank (N·mm)"), ("electrical_power", 1.0, "electrical power (W)"),
     ]
     for r, lab in zip(walks, labels, strict=True):
@@ -344,7 +345,7 @@ def animate_walk(walk: Any, terrain: Any, path: str | os.PathLike[str], *, chass
     x_all = walk.feet["x"]
     half = max(0.15, 0.6 * float(np.nanmax(np.ptp(x_all, axis=1))))
     xs = np.linspace(float(np.nanmin(x_all)) - half, float(np.nanmax(x_all)) + half, 2000)
-    ground = terrain[0] if isinstance(terrain, tuple) else terrain
+    ground = None if terrain is None else Tracks.of(terrain).left
     hs = np.zeros_like(xs) if ground is None else ground.height(xs)
     L, _, H = (0.1, 0.1, 0.02) if chassis is None else chassis.size
     ox, _, oz = (0.0, 0.0, 0.0) if chassis is None else chassis.center

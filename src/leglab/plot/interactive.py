@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._extras import missing
+from .._types import Array
 
 try:
     import plotly.graph_objects as go
@@ -28,11 +29,12 @@ except ImportError as exc:
 
 from ..errors import ModelError
 from ..linkage.model import Linkage
+from ..terrain.tracks import Tracks
+from ..units import rad_s_to_rpm
 from .scene import bar_segments, linkage_state, lock_message, walk_frames
 
 __all__ = ["linkage_animation", "foot_path_figure", "gait_table", "walk_side_view", "walk_series_figure"]
 
-Array = NDArray[np.float64]
 MM = 1000.0
 
 
@@ -156,7 +158,7 @@ def walk_side_view(result: Any, *, walker: Any = None, terrain: Any = None, fram
     x0, x1 = float(np.nanmin(x_all)), float(np.nanmax(x_all))
     pad = max(0.05, 0.3 * (x1 - x0))
     xs = np.linspace(x0 - pad, x1 + pad, 800)
-    prof = terrain[0] if isinstance(terrain, tuple) else terrain
+    prof = None if terrain is None else Tracks.of(terrain).left
     hs = np.zeros_like(xs) if prof is None else np.asarray(prof.height(xs), float)
     wf = walk_frames(walker, result) if walker is not None else None
 
@@ -210,7 +212,7 @@ def walk_series_figure(result: Any) -> go.Figure:
     s, feet = result.series, result.feet
     panels = [("z", MM, "body height (mm)"), ("pitch", 180 / np.pi, "pitch (deg, + nose down)"),
               ("feet_in_contact", 1.0, "feet in contact"), (None, 1.0, "total normal force (N)"),
-              ("stability_margin", MM, "stability margin (mm)"), ("crank_speed", 60 / (2 * np.pi), "crank speed (rpm)"),
+              ("stability_margin", MM, "stability margin (mm)"), ("crank_speed", rad_s_to_rpm(1.0), "crank speed (rpm)"),
               ("motor_torque", MM, "motor torque (N·mm)"), ("electrical_power", 1.0, "electrical power (W)")]
     fig = make_subplots(rows=4, cols=2, shared_xaxes=True, subplot_titles=[p[2] for p in panels], vertical_spacing=0.07)
     for k, (key, scale, name) in enumerate(panels):
