@@ -17,6 +17,7 @@ from .profiles import (
     theoretical_rms,
     uniform_random,
 )
+from .tracks import Tracks as Tracks
 
 __all__ = [
     "Profile",

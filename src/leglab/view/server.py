@@ -25,9 +25,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .._extras import missing
+from .._types import Array
 from ..chain.ik import inverse_kinematics
 from ..chain.model import SerialChain
 from ..errors import LeglabError, ModelError
@@ -44,10 +44,10 @@ from ..plot.scene import (
     walk_frames,
 )
 from ..safefile import atomic_write
+from ..terrain.tracks import Tracks
 
 __all__ = ["Viewer", "serve", "free_name"]
 
-Array = NDArray[np.float64]
 
 BLUE = (31, 119, 180)
 GREEN = (44, 160, 44)
@@ -442,7 +442,7 @@ class WalkViewer(Viewer):
 
     kind = "walk"
 
-    def __init__(self, server: Any, host: str, port: int, note: str, walker: Any, result: Any, terrain: Any) -> None:
+    def __init__(self, server: Any, host: str, port: int, note: str, walker: Any, result: Any, terrain: Tracks | None) -> None:
         super().__init__(server, host, port, note)
         self.walker = walker
         self.result = result
@@ -471,14 +471,16 @@ class WalkViewer(Viewer):
         server.initial_camera.up = (0.0, 0.0, 1.0)
         self._start(1 / 30)
 
-    def _terrain(self, terrain: Any) -> None:
+    def _terrain(self, terrain: Tracks | None) -> None:
         fr = self.frames
         x0 = float(np.nanmin(fr.feet[..., 0])) - 2 * self.size
         x1 = float(np.nanmax(fr.feet[..., 0])) + 2 * self.size
         ys = fr.feet[..., 1]
         half = max(float(np.nanmax(np.abs(ys))) + self.size, self.size)
         # one strip across the machine, or a (left, right) pair of tracks: left is +y
-        strips = [(terrain[0], 0.0, half), (terrain[1], -half, 0.0)] if isinstance(terrain, tuple) else [(terrain, -half, half)]
+        strips: list[tuple[Any, float, float]] = [(None if terrain is None else terrain.left, -half, half)]
+        if terrain is not None and terrain.split:
+            strips = [(terrain.left, 0.0, half), (terrain.right, -half, 0.0)]
         xs = np.linspace(x0, x1, 400)
         n = xs.size
         i = np.arange(n - 1)
@@ -576,12 +578,13 @@ def serve(
     from ..walker.model import Walker
 
     port = _check_port(port)
+    tracks = None if terrain is None else Tracks.of(terrain)
     if not isinstance(model, (Linkage, SerialChain, Walker)):
         raise ModelError(f"cannot draw a {type(model).__name__}: the viewer shows a linkage, a serial chain or a walker")
     if isinstance(model, Walker) and walk is None:
         from ..walker.mujoco import simulate
 
-        walk = simulate(model, terrain=terrain, seconds=walk_seconds, settle=min(1.0, walk_seconds / 4))
+        walk = simulate(model, terrain=tracks, seconds=walk_seconds, settle=min(1.0, walk_seconds / 4))
     try:
         import viser
     except ImportError as exc:
@@ -598,7 +601,7 @@ def serve(
         elif isinstance(model, SerialChain):
             viewer = ChainViewer(server, host, bound, note, model)
         else:
-            viewer = WalkViewer(server, host, bound, note, model, walk, terrain)
+            viewer = WalkViewer(server, host, bound, note, model, walk, tracks)
     except BaseException:
         server.stop()
         raise

@@ -15,13 +15,10 @@ import mujoco
 import numpy as np
 
 from ..errors import ModelError
-from ..terrain import Profile
+from ..terrain.tracks import Tracks
 from .model import Walker
 
 __all__ = ["Ground", "GROUNDS", "ground", "add_ground"]
-
-Terrain = Profile | tuple[Profile, Profile]
-
 
 @dataclass(frozen=True)
 class Ground:
@@ -63,18 +60,13 @@ def ground(spec: str | Ground) -> Ground:
     return GROUNDS[spec]
 
 
-def profiles(terrain: Terrain) -> tuple[Profile, ...]:
-    """The one profile, or the two tracks (left, right)."""
-    return terrain if isinstance(terrain, tuple) else (terrain,)
-
-
 def contact_kw(g: Ground) -> dict[str, Any]:
     """The contact attributes every touching geom carries."""
     return dict(friction=[g.mu, 0.005, 0.0001], solref=[g.timeconst, g.dampratio], solimp=[*g.solimp, 0.5, 2.0])
 
 
-def _hfield(spec: Any, terrain: Terrain, x_range: tuple[float, float], width: float, dx: float) -> None:
-    left, right = terrain if isinstance(terrain, tuple) else (terrain, terrain)
+def _hfield(spec: Any, terrain: Tracks, x_range: tuple[float, float], width: float, dx: float) -> None:
+    left, right = terrain.left, terrain.right
     x = np.arange(x_range[0], x_range[1] + dx, dx)
     hl, hr = left.height(x), right.height(x)
     if not (np.all(np.isfinite(hl)) and np.all(np.isfinite(hr))):
@@ -82,7 +74,7 @@ def _hfield(spec: Any, terrain: Terrain, x_range: tuple[float, float], width: fl
     lo = float(min(hl.min(), hr.min()))
     top = float(max(hl.max(), hr.max())) - lo
     ry = width / 2
-    if isinstance(terrain, tuple):
+    if terrain.split:
         # rows every <= 4 mm across: the right track for y < 0, the left for y > 0, meeting
         # at y = 0 within one row spacing (the feet of a machine stand well off its midplane)
         nrow = 2 * max(2, int(np.ceil(ry / 0.004)))
@@ -96,15 +88,15 @@ def _hfield(spec: Any, terrain: Terrain, x_range: tuple[float, float], width: fl
     return None
 
 
-def _terrain_span(terrain: Terrain) -> tuple[float, float] | None:
-    ps = profiles(terrain)
+def _terrain_span(terrain: Tracks) -> tuple[float, float] | None:
+    ps = terrain.profiles
     spans = [(float(p.x[0]), float(p.x[-1])) for p in ps if p.x is not None]
     if not spans:
         return None
     return max(s[0] for s in spans), min(s[1] for s in spans)
 
 
-def _add_height_field(spec: Any, terrain: Terrain, w: Walker, x0: float, distance: float, gkw: dict[str, Any]) -> None:
+def _add_height_field(spec: Any, terrain: Tracks, w: Walker, x0: float, distance: float, gkw: dict[str, Any]) -> None:
     """The height field under the walk, from ``x0 - 0.3`` to ``distance + 0.5`` past it."""
     width = 2 * max(abs(leg.y) for leg in w.legs) + 2 * max(w.chassis.size) + 0.1
     lo = x0 - 0.3
@@ -112,22 +104,21 @@ def _add_height_field(spec: Any, terrain: Terrain, w: Walker, x0: float, distanc
     span = _terrain_span(terrain)
     if span is not None:
         lo, hi = max(lo, span[0]), min(hi, span[1])
-    dx = min([0.002] + [float(np.min(np.diff(p.x))) for p in profiles(terrain) if p.x is not None])
+    dx = min([0.002] + [float(np.min(np.diff(p.x))) for p in terrain.profiles if p.x is not None])
     dx = max(dx, (hi - lo) / 20000)
     _hfield(spec, terrain, (lo, hi), width, dx)
-    left = terrain[0] if isinstance(terrain, tuple) else terrain
     xs = np.arange(lo, hi + dx, dx)
-    base = float(min(np.min(left.height(xs)), np.min((terrain[1] if isinstance(terrain, tuple) else left).height(xs))))
+    base = float(min(np.min(terrain.left.height(xs)), np.min(terrain.right.height(xs))))
     spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="terrain",
                             pos=[(lo + xs[-1]) / 2, 0, base], **gkw)
 
 
-def add_ground(spec: Any, terrain: Terrain | None, g: Ground, w: Walker, x0: float, distance: float) -> None:
+def add_ground(spec: Any, terrain: Tracks | None, g: Ground, w: Walker, x0: float, distance: float) -> None:
     """The floor geom named ``ground`` (a plane if every profile is flat, else a height field)."""
-    flat = terrain is None or all(p.kind == "flat" for p in profiles(terrain))
+    flat = terrain is None or all(p.kind == "flat" for p in terrain.profiles)
     gkw = dict(contype=0, conaffinity=3, **contact_kw(g), rgba=[0.55, 0.6, 0.5, 1])
     if flat:
-        h = 0.0 if terrain is None else float((terrain[0] if isinstance(terrain, tuple) else terrain).height(0.0))
+        h = 0.0 if terrain is None else float(terrain.left.height(0.0))
         spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05], pos=[0, 0, h], **gkw)
     else:
         assert terrain is not None

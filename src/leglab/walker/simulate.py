@@ -23,12 +23,12 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from numpy.typing import NDArray
 
+from .._types import Array
 from ..drive import DCMotor, IdealMotor
 from ..errors import ModelError
 from ..linkage.model import Linkage
-from ..terrain import Profile
+from ..terrain.tracks import Terrain, Tracks
 from .build import Built, build, check_dt
 from .ground import Ground, ground
 from .ledger import Electric, EnergyLedger
@@ -40,8 +40,6 @@ from .summary import summarize
 
 __all__ = ["simulate", "rig", "controller", "Termination"]
 
-Array = NDArray[np.float64]
-Terrain = Profile | tuple[Profile, Profile]
 
 
 # --- before the step: the motor law and the foot's push --------------------------------------
@@ -178,14 +176,6 @@ def _walk_distance(machine: Walker | Linkage, motor: IdealMotor | DCMotor, secon
     return 1.3 * abs(float(qs.advance_per_cycle)) * rpm / 60 * seconds + 0.05
 
 
-def _terrain_name(terrain: Terrain | None) -> str:
-    if terrain is None:
-        return "flat"
-    if isinstance(terrain, tuple):
-        return f"{terrain[0].description} | {terrain[1].description}"
-    return terrain.description
-
-
 @dataclass(frozen=True, eq=False)
 class _Parts:
     """The hooks of one walk."""
@@ -217,6 +207,10 @@ def _run(m: Any, d: Any, p: _Parts, nsteps: int, every: int, seconds: float,
     return "ok", ""
 
 
+def _terrain_name(tracks: Tracks | None) -> str:
+    return "flat" if tracks is None else tracks.description
+
+
 def simulate(
     machine: Walker | Linkage,
     *,
@@ -241,8 +235,9 @@ def simulate(
     engine.
     """
     _check_run(dt, seconds, record_every)
+    tracks = None if terrain is None else Tracks.of(terrain)
     mot = motor if motor is not None else (machine.motor if isinstance(machine, Walker) else IdealMotor())
-    b = build(machine, terrain=terrain, ground_preset=ground_preset, motor=mot, dt=dt,
+    b = build(machine, terrain=tracks, ground_preset=ground_preset, motor=mot, dt=dt,
               distance=_walk_distance(machine, mot, seconds), joint_damping=joint_damping)
     m, w = b.model, b.walker
     d = mujoco.MjData(m)
@@ -265,7 +260,7 @@ def simulate(
     S, Fe = parts.recorder.series()
     summary = summarize(w, b.fixed, S, Fe, parts.ledger.work, parts.ledger.elec, dE, status, detail, settle=settle,
                         pen_max=parts.recorder.pen_max, leg_size=w.leg_size, is_dc=b.drive == "dc")
-    return WalkResult(walker=w.name, terrain=_terrain_name(terrain), motor=mot.describe(), ground=ground(ground_preset).name,
+    return WalkResult(walker=w.name, terrain=_terrain_name(tracks), motor=mot.describe(), ground=ground(ground_preset).name,
                       series=S, feet=Fe, foot_names=tuple(leg.name for leg in w.legs), summary=summary.to_dict())
 
 
