@@ -17,9 +17,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ._extras import missing
+from ._types import Array
 from .errors import LeglabError, ModelError
 from .linkage.gait import GAIT_FIELDS, GaitMetrics, gait_columns, loop_points
 from .linkage.locks import full_turn
@@ -30,7 +30,6 @@ from .walker.quasistatic import WALKER_FIELDS, walker_fields
 
 __all__ = ["run", "design_points", "evaluate", "write", "METRICS"]
 
-Array = NDArray[np.float64]
 METRICS = tuple(f for f in GaitMetrics.__dataclass_fields__ if f not in ("ok", "stance", "direction"))
 SAMPLERS = ("uniform", "sobol", "lhs")
 MAX_DESIGNS = 50_000_000  # one sweep's table: ~0.4 GB per parameter column at this size

@@ -29,9 +29,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from .._threads import readonly, run_parts
+from .._types import Array
 from ..errors import ConvergenceError, ModelError
 from . import _dyn_kernel
 from .kinematics import PARALLEL_FROM, Frame, Vec, _axes, _cross, _sub, _tool, _walk, check_q, kernel_args, threads_for
@@ -50,8 +51,6 @@ __all__ = [
     "Trajectory",
     "simulate",
 ]
-
-Array = NDArray[np.float64]
 
 
 def _need_inertia(model: SerialChain) -> None:

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._threads import run_parts, workers
+from .._types import Array
 from ..errors import ModelError, UnreachableError
 from ..spatial import as_finite, check_transform, inverse_transform
 from ._ik_kernel import check_pose, solve_lm
@@ -31,7 +32,6 @@ from .model import SerialChain
 
 __all__ = ["IKResult", "inverse_kinematics", "planar_ik", "random_configuration"]
 
-Array = NDArray[np.float64]
 PARALLEL_TARGETS = 16  # targets from which a batch is cut into parts solved in threads (tens of us each)
 
 

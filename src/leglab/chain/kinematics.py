@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._threads import run_parts, workers
+from .._types import Array
 from ..errors import ModelError
 from . import _kin_kernel
 from .model import Convention, SerialChain
@@ -32,8 +33,6 @@ __all__ = [
     "forward_kinematics_numpy",
     "jacobian_numpy",
 ]
-
-Array = NDArray[np.float64]
 
 
 def check_q(model: SerialChain, q: ArrayLike, name: str = "q") -> Array:

@@ -25,9 +25,10 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from .._extras import missing
+from .._types import Array
 
 try:
     import symengine as se
@@ -39,8 +40,6 @@ from ..errors import ModelError
 from .model import Convention, SerialChain
 
 __all__ = ["SymbolicChain", "symbolic_chain", "forward_kinematics", "jacobian", "Lagrangian", "lagrange", "CompiledDynamics"]
-
-Array = NDArray[np.float64]
 
 
 def _angle(x: float) -> Any:

@@ -24,16 +24,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .._extras import missing
+from .._types import Array
 from ..chain.model import MAX_LENGTH, SerialChain, to_general
 from ..errors import ModelError
 from ..safefile import atomic_write, check_file_target
 
 __all__ = ["chain_spec", "to_mjcf", "write_mjcf", "linkage_qpos"]
-
-Array = NDArray[np.float64]
 
 
 def _quat(R: Array) -> list[float]:

@@ -25,16 +25,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._types import Array
 from .._urdf import NO_LIMIT_RAD, yourdfpy
 from ..chain.model import MAX_LENGTH, SerialChain, to_general
 from ..errors import ModelError
 from ..safefile import atomic_write, check_file_target
 
 __all__ = ["to_urdf", "write_urdf"]
-
-Array = NDArray[np.float64]
 
 
 def to_urdf(model: SerialChain, *, name: str | None = None) -> str:

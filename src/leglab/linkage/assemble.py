@@ -11,13 +11,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._types import Array
 from ..errors import ModelError
 from . import _kernel
 from .model import Linkage, StepKind
 
 __all__ = ["Assembly", "assemble", "assemble_numpy", "check_params", "check_angles", "check_rates"]
-
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True, eq=False)

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._types import Array
 from ..errors import ConvergenceError, ModelError
 from .assemble import check_angles, check_params, check_rates
 from .kinematics import kinematics
@@ -41,8 +42,6 @@ __all__ = [
     "CrankMotion",
     "simulate_crank",
 ]
-
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -5,17 +5,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
+from .._types import Array
 from ..errors import ModelError
 from . import _kernel
 from .assemble import check_params, solve_positions
 from .model import Linkage, StepKind
 
 __all__ = ["Grashof", "grashof", "TransmissionAngle", "transmission_angles", "loop_dyads", "toggle_positions"]
-
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._types import BoolArray
+from .._types import Array, BoolArray
 from ..errors import ModelError
 from . import _kernel
 from .assemble import check_params
@@ -30,8 +30,6 @@ __all__ = ["GaitMetrics", "gait_metrics", "gait_metrics_numpy", "foot_path_metri
 
 GAIT_FIELDS: tuple[str, ...] = _kernel.GAIT_FIELDS
 """The gait metrics in the column order of :func:`gait_columns`."""
-
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -14,13 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._types import Array
 from . import _kernel
 from .assemble import check_angles, check_params, check_rates, solve_positions
 from .model import Linkage, StepKind
 
 __all__ = ["Kinematics", "kinematics", "kinematics_numpy", "FootPath", "foot_path"]
-
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True, eq=False)

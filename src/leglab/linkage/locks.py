@@ -29,13 +29,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq, minimize_scalar
 
+from .._types import Array
 from ..errors import AssemblyError, ModelError
 from .assemble import check_params, solve_positions
 from .model import Linkage, StepKind
 
 __all__ = ["LockWindow", "ChangePoint", "Locks", "find_locks", "lock_ranges", "full_turn", "check_turns", "check_full_rotation"]
 
-Array = NDArray[np.float64]
 TWO_PI = 2.0 * np.pi
 CHANGE_TOL = 1e-12  # relative: lengths that sum this close are a change point, not a tiny window
 GRID = 3600

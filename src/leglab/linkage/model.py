@@ -16,14 +16,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._types import Array
 from ..errors import ModelError
 from ..mobility import Topology
 
 __all__ = ["StepKind", "Step", "Body", "Linkage"]
-
-Array = NDArray[np.float64]
 
 
 class StepKind(enum.StrEnum):

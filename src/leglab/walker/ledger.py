@@ -15,14 +15,12 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from numpy.typing import NDArray
 
+from .._types import Array
 from ..drive import DCMotor, IdealMotor
 from .build import Built
 
 __all__ = ["Electric", "EnergyLedger", "mechanical_energy"]
-
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

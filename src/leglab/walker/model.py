@@ -20,8 +20,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._types import Array
 from ..chain.model import MAX_LENGTH
 from ..drive import DCMotor, IdealMotor
 from ..errors import ModelError
@@ -31,8 +31,6 @@ from ..linkage.model import Linkage, StepKind
 from ..mobility import Topology
 
 __all__ = ["Leg", "Chassis", "Walker", "walker"]
-
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True, eq=False)

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._types import Array
 from ..errors import ModelError
 from ..linkage import assemble
 from ..linkage.assemble import check_params
@@ -35,7 +36,6 @@ from .model import Leg, Walker
 __all__ = ["QuasiStatic", "quasi_static", "WalkerMetrics", "walker_metrics", "walker_fields", "WALKER_FIELDS",
            "feet_and_com", "symmetric_twins", "support_margin"]
 
-Array = NDArray[np.float64]
 MAX_TILT = np.radians(60.0)
 
 
