@@ -42,8 +42,8 @@ def rpm_to_rad_s(rpm: Any) -> Any:
     """Revolutions per minute as rad/s, ``2 pi rpm / 60`` (a number or an array, evaluated in
     that order: the one formula every crank and motor speed goes through).
 
-    >>> rpm_to_rad_s(60.0) == 2 * math.pi
-    True
+    >>> rpm_to_rad_s(60.0)  # one turn a second; the last bit is this order's (2 pi is ...586)
+    6.283185307179585
     """
     return 2 * math.pi * rpm / 60.0
 
@@ -52,8 +52,8 @@ def rad_s_to_rpm(omega: Any) -> Any:
     """rad/s as revolutions per minute, ``omega * 60 / (2 pi)`` (a number or an array, in that
     order; the inverse of :func:`rpm_to_rad_s` up to rounding).
 
-    >>> rad_s_to_rpm(2 * math.pi)
-    60.0
+    >>> round(rad_s_to_rpm(math.pi / 2), 12)
+    15.0
     """
     return omega * 60 / (2 * math.pi)
 

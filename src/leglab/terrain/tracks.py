@@ -37,7 +37,7 @@ class Tracks:
         """The tracks of a profile (symmetric), a ``(left, right)`` pair, or tracks (as they are).
 
         >>> from leglab.terrain import flat, step
-        >>> Tracks.of(flat()).is_symmetric, Tracks.of((flat(), step(0.01))).is_symmetric
+        >>> Tracks.of(flat()).is_symmetric, Tracks.of((flat(), step(0.5, 0.01))).is_symmetric
         (True, False)
         """
         if isinstance(terrain, Tracks):

@@ -179,7 +179,7 @@ def _add_chassis(spec: Any, ch: Chassis, g: Ground, pose: _Pose, fixed: bool) ->
     """The chassis body (free, or welded to the world when ``fixed``) and its box."""
     # R = Ry(pitch) Rx(roll): the quaternion product q_y q_x
     chassis = spec.worldbody.add_body(name="chassis", pos=[pose.x, 0.0, pose.z],
-                                      quat=[float(v) for v in quat_from_rpy(pose.roll, pose.pitch)])
+                                      quat=quat_from_rpy(pose.roll, pose.pitch).tolist())
     if not fixed:
         chassis.add_freejoint(name="root")
     chassis.mass = ch.mass
