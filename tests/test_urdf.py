@@ -285,7 +285,7 @@ def test_joint_origins_are_the_urdf_origins():
     for i, name in enumerate(puma.joint_names):
         O = u.joint_map[name].origin
         np.testing.assert_allclose(O[:3, 3], xyz[i], atol=1e-12)
-        from leglab.io.chain import _rpy
+        from leglab.spatial import rotation_rpy as _rpy
 
         np.testing.assert_allclose(_rpy(*rpy[i]), O[:3, :3], atol=1e-12)
 
