@@ -42,6 +42,7 @@ from ..linkage.gait import gait_metrics, stance_mask
 from ..linkage.model import Linkage
 from ..results import SeriesResult, Summary, SummaryRecord
 from ..terrain import HuntCrossley, Profile, flat
+from ..units import rad_s_to_rpm
 
 __all__ = ["RigResult", "MotionResult", "RigSummary", "SERIES_UNITS", "analyze"]
 
@@ -412,7 +413,7 @@ def _operating_point(model: Linkage, motor: DCMotor, load: Load, g: Any, setup: 
     """The DC motor's crank speed against the mean load torque at its no-load speed: a probe
     revolution on flat ground with an ideal motor at that speed (360 steps)."""
     w_nl = motor.no_load_omega
-    probe_motor = IdealMotor(rpm=w_nl * 60 / (2 * np.pi))
+    probe_motor = IdealMotor(rpm=rad_s_to_rpm(w_nl))
     probe = _drive_ideal(probe_motor, model.sense, 1, 360, setup)
     series, _ = _record(model, flat(), probe_motor, load, g, setup, probe)
     tau_mean = _energy_per_cycle(series) / (2 * np.pi)
@@ -560,7 +561,7 @@ def _summary(model: Linkage, s: dict[str, Array], gait: Any, motor: Motor, stall
         "imposed_motion_work_J": imposed,
         "energy_balance_residual_J": work + ground_work - (float(ke[1] - ke[0]) + dV),
         "peak_power_W": float(np.max(s["motor_power"])),
-        "crank_speed_mean_rpm": float(model.sense * np.mean(w) * 60 / (2 * np.pi)),  # along the crank's sense
+        "crank_speed_mean_rpm": float(rad_s_to_rpm(model.sense * np.mean(w))),  # along the crank's sense
         "crank_sense": "counter-clockwise" if model.sense > 0 else "clockwise",
         "mean_forward_speed_mps": float(abs(s["body_x"][-1] - s["body_x"][0]) / max(t[-1] - t[0], 1e-300)),
         "distance_walked_m": float(abs(s["body_x"][-1] - s["body_x"][0])),

@@ -8,8 +8,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._types import Array
 from ..errors import ModelError
 from ..linkage import assemble
 from ..linkage.model import Body, Linkage
@@ -17,7 +18,6 @@ from .result import SynthesisResult
 
 __all__ = ["FourBar", "freudenstein", "coupler_path", "scale"]
 
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -20,11 +20,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._extras import missing, require
+from .._types import Array
 from ..errors import ConvergenceError, ModelError
 from ..linkage import assemble
 from ..linkage.dynamics import crank_torque
 from ..linkage.gait import GaitMetrics, gait_metrics, stance_mask
 from ..linkage.model import Linkage
+from ..units import rpm_to_rad_s
 from ..walker import Walker
 from ..walker.quasistatic import WALKER_FIELDS, walker_fields
 from .result import SynthesisResult
@@ -32,7 +34,6 @@ from .search import Budget, BudgetSpent, bounds, differential_evolution
 
 __all__ = ["SynthesisResult", "GaitProblem", "optimize", "METRICS"]  # SynthesisResult: re-exported from .result
 
-Array = NDArray[np.float64]
 
 _GAIT = [f for f in GaitMetrics.__dataclass_fields__ if f not in ("ok", "stance")]
 METRICS = tuple(_GAIT) + ("torque_peak", "torque_rms")
@@ -253,7 +254,7 @@ def optimize(
     idx, lo, hi = _parse_vary(model, vary)
     method, cons = _check_options(method, budget, constraints)
     sense = machine.rig_leg(0).sense if machine is not None else model.sense  # the crank's running direction
-    ev = _Evaluator(model, idx, samples, stance, sense * 2 * np.pi * speed_rpm / 60.0, load,
+    ev = _Evaluator(model, idx, samples, stance, sense * rpm_to_rad_s(speed_rpm), load,
                     any(k.startswith("torque") for k, _, _ in tg), machine)
     x0 = model.params[idx]
     start = {k: float(v[0]) for k, v in evaluate(ev, x0[None, :]).items()}

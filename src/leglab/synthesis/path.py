@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._types import Array
 from ..errors import ConvergenceError, ModelError
 from ..linkage.locks import find_locks
 from ..linkage.model import Linkage, StepKind
@@ -37,7 +38,6 @@ from .search import Budget, BudgetSpent, bounds, differential_evolution, least_s
 
 __all__ = ["PathProblem", "path_problem", "evaluate", "synthesize_path", "FRAME_VARIABLES"]
 
-Array = NDArray[np.float64]
 FRAME_VARIABLES = ("phase", "rotation", "shift_x", "shift_y")
 TWO_PI = 2.0 * np.pi
 

@@ -14,11 +14,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._types import Array
 from ..errors import ModelError
-
-Array = NDArray[np.float64]
 
 __all__ = ["Budget", "BudgetSpent", "differential_evolution", "least_squares_stage", "SearchResult", "bounds"]
 

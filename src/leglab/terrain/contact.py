@@ -11,13 +11,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._types import Array
 from ..errors import ModelError
 
 __all__ = ["HuntCrossley", "KelvinVoigt", "ContactLaw"]
 
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

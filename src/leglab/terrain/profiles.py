@@ -30,8 +30,9 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._types import Array
 from ..errors import ModelError
 
 __all__ = [
@@ -50,7 +51,6 @@ __all__ = [
     "parse",
 ]
 
-Array = NDArray[np.float64]
 
 HEIGHT_MAX = 1e3
 """Largest terrain height magnitude (m) accepted."""

@@ -16,12 +16,13 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from .._types import Array
 from ..results import SummaryRecord
+from ..units import rad_s_to_rpm
 from .model import Walker
 
 __all__ = ["WalkSummary", "EnergySummary", "summarize"]
 
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -133,8 +134,7 @@ def _crank_rpm(S: dict[str, Array], late: NDArray[np.bool_]) -> tuple[float, flo
     if not late.any():
         return 0.0, 0.0, 0.0
     w = S["crank_speed"][late]
-    return (float(np.min(w) * 60 / (2 * np.pi)), float(np.max(w) * 60 / (2 * np.pi)),
-            float(np.mean(w) * 60 / (2 * np.pi)))
+    return float(rad_s_to_rpm(np.min(w))), float(rad_s_to_rpm(np.max(w))), float(rad_s_to_rpm(np.mean(w)))
 
 
 def _body(S: dict[str, Array], late: NDArray[np.bool_]) -> tuple[float, float, float, float]:
