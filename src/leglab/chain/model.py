@@ -145,6 +145,53 @@ def _names(x: object, n: int, key: str, default: list[str]) -> tuple[str, ...]:
     return names
 
 
+def _placements(placement: ArrayLike) -> Array:
+    """General joint placements ``(n, 4, 4)``, checked and frozen."""
+    place = check_transform(placement, "placement")
+    if place.ndim != 3:
+        raise ModelError(f"placement: expected shape (n, 4, 4), got {place.shape}")
+    if np.any(np.abs(place[:, :3, 3]) > MAX_LENGTH):
+        raise ModelError(f"placement: a length over {MAX_LENGTH:g} m is not a mechanism (check the units)")
+    return _frozen(place)
+
+
+def _limits(qlim: ArrayLike | None, n: int) -> Array:
+    """Joint limits ``(n, 2)``: lower <= upper, each leaving the joint some value."""
+    lim = np.tile([-np.inf, np.inf], (n, 1)) if qlim is None else np.asarray(qlim, float)
+    if lim.shape != (n, 2):
+        raise ModelError(f"qlim: expected shape ({n}, 2), got {lim.shape}")
+    if np.any(np.isnan(lim)) or np.any(lim[:, 0] > lim[:, 1]):
+        raise ModelError("qlim: each limit must be [lower, upper] with lower <= upper")
+    if np.any(lim[:, 0] == np.inf) or np.any(lim[:, 1] == -np.inf):
+        raise ModelError("qlim: a lower limit of +inf or an upper limit of -inf leaves the joint no value")
+    return lim
+
+
+def _com_and_inertia(com: ArrayLike | None, inertia: ArrayLike | None, n: int, a: Array,
+                     d: ArrayLike | None) -> tuple[Array, Array]:
+    """Centres of mass ``(n, 3)`` and inertias ``(n, 3, 3)`` (symmetric, positive semi-definite),
+    with the chain's lengths under :data:`MAX_LENGTH`."""
+    c = _frozen(np.zeros((n, 3)) if com is None else com)
+    if c.shape != (n, 3):
+        raise ModelError(f"com: expected shape ({n}, 3), got {c.shape}")
+    if not np.all(np.isfinite(c)):
+        raise ModelError("com: contains NaN or infinity")
+    inertia_arr = _frozen(np.zeros((n, 3, 3)) if inertia is None else inertia)
+    if inertia_arr.shape != (n, 3, 3):
+        raise ModelError(f"inertia: expected shape ({n}, 3, 3), got {inertia_arr.shape}")
+    if not np.all(np.isfinite(inertia_arr)):
+        raise ModelError("inertia: contains NaN or infinity")
+    lengths = np.concatenate([a, np.asarray(d if d is not None else 0.0, float).ravel(), c.ravel()])
+    if np.any(np.abs(lengths) > MAX_LENGTH):
+        raise ModelError(f"a, d, com: a length over {MAX_LENGTH:g} m is not a mechanism (check the units)")
+    for i, inertia_i in enumerate(inertia_arr):
+        if not np.allclose(inertia_i, inertia_i.T, atol=1e-12):
+            raise ModelError(f"inertia of joint {i}: must be symmetric")
+        if np.linalg.eigvalsh(inertia_i).min() < -1e-12:
+            raise ModelError(f"inertia of joint {i}: must be positive semi-definite")
+    return c, inertia_arr
+
+
 def serial_chain(
     *,
     a: ArrayLike | None = None,
@@ -189,12 +236,7 @@ def serial_chain(
     if placement is not None:
         if a is not None or alpha is not None or d is not None or theta is not None:
             raise ModelError("placement: give either DH parameters (a, alpha, d, theta) or placements, not both")
-        place = check_transform(placement, "placement")
-        if place.ndim != 3:
-            raise ModelError(f"placement: expected shape (n, 4, 4), got {place.shape}")
-        if np.any(np.abs(place[:, :3, 3]) > MAX_LENGTH):
-            raise ModelError(f"placement: a length over {MAX_LENGTH:g} m is not a mechanism (check the units)")
-        place = _frozen(place)
+        place = _placements(placement)
         convention = Convention.GENERAL
         a = np.zeros(place.shape[0])
     elif Convention(convention) is Convention.GENERAL:
@@ -223,34 +265,11 @@ def serial_chain(
         raise ModelError(f"prismatic: expected {n} flags, got shape {pris.shape}")
     pris = pris.copy()
     pris.flags.writeable = False
-    lim = np.tile([-np.inf, np.inf], (n, 1)) if qlim is None else np.asarray(qlim, float)
-    if lim.shape != (n, 2):
-        raise ModelError(f"qlim: expected shape ({n}, 2), got {lim.shape}")
-    if np.any(np.isnan(lim)) or np.any(lim[:, 0] > lim[:, 1]):
-        raise ModelError("qlim: each limit must be [lower, upper] with lower <= upper")
-    if np.any(lim[:, 0] == np.inf) or np.any(lim[:, 1] == -np.inf):
-        raise ModelError("qlim: a lower limit of +inf or an upper limit of -inf leaves the joint no value")
+    lim = _limits(qlim, n)
     m = vec(mass, "mass")
     if np.any(m < 0):
         raise ModelError("mass: must be non-negative")
-    c = _frozen(np.zeros((n, 3)) if com is None else com)
-    if c.shape != (n, 3):
-        raise ModelError(f"com: expected shape ({n}, 3), got {c.shape}")
-    if not np.all(np.isfinite(c)):
-        raise ModelError("com: contains NaN or infinity")
-    inertia_arr = _frozen(np.zeros((n, 3, 3)) if inertia is None else inertia)
-    if inertia_arr.shape != (n, 3, 3):
-        raise ModelError(f"inertia: expected shape ({n}, 3, 3), got {inertia_arr.shape}")
-    if not np.all(np.isfinite(inertia_arr)):
-        raise ModelError("inertia: contains NaN or infinity")
-    lengths = np.concatenate([a_arr, np.asarray(d if d is not None else 0.0, float).ravel(), c.ravel()])
-    if np.any(np.abs(lengths) > MAX_LENGTH):
-        raise ModelError(f"a, d, com: a length over {MAX_LENGTH:g} m is not a mechanism (check the units)")
-    for i, inertia_i in enumerate(inertia_arr):
-        if not np.allclose(inertia_i, inertia_i.T, atol=1e-12):
-            raise ModelError(f"inertia of joint {i}: must be symmetric")
-        if np.linalg.eigvalsh(inertia_i).min() < -1e-12:
-            raise ModelError(f"inertia of joint {i}: must be positive semi-definite")
+    c, inertia_arr = _com_and_inertia(com, inertia, n, a_arr, d)
     g = np.asarray(gravity, float)
     if g.shape != (3,) or not np.all(np.isfinite(g)):
         raise ModelError("gravity: expected three finite numbers")
