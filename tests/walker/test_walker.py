@@ -630,9 +630,10 @@ def test_mujoco_warnings_are_collected_not_logged_into_the_users_folder(tmp_path
 
 def test_a_body_beyond_physical_ranges_is_refused():
     from leglab.errors import ModelError
-    from leglab.walker.model import Chassis
 
-    with pytest.raises(ModelError, match="inertia entries must be finite"):
-        Chassis(mass=0.15, size=(0.1, 0.1, 0.1), inertia=((1e300, 0, 0), (0, 1e300, 0), (0, 0, 1e300)))
-    with pytest.raises(ModelError, match="mass must be within"):
-        Chassis(mass=1e30, size=(0.1, 0.1, 0.1))
+    j = leglab.load("jansen")
+    huge = ((1e300, 0, 0), (0, 1e300, 0), (0, 0, 1e300))
+    with pytest.raises(ModelError, match="body.inertia entries must be finite"):
+        walker("w", [Leg("L", j)], Chassis(mass=0.15, size=(0.1, 0.1, 0.1), inertia=huge))
+    with pytest.raises(ModelError, match="body.mass over"):
+        walker("w", [Leg("L", j)], Chassis(mass=1e30, size=(0.1, 0.1, 0.1)))

@@ -74,6 +74,12 @@ class Leg:
         return self.to_body(uv)
 
 
+MAX_BODY_MASS = 1e4
+"""kg: the heaviest body a walker may carry."""
+MAX_BODY_INERTIA = 1e5
+"""kg m^2: the largest entry of a body's inertia."""
+
+
 @dataclass(frozen=True)
 class Chassis:
     """The rigid body carrying the crankshaft: mass (kg), box size (m, full lengths along
@@ -85,19 +91,6 @@ class Chassis:
     center: tuple[float, float, float] = (0.0, 0.0, 0.0)
     com: tuple[float, float, float] | None = None
     inertia: tuple[tuple[float, float, float], ...] | None = None
-
-    def __post_init__(self) -> None:
-        """Physical ranges (beyond them MuJoCo's integration overflows): mass up to 1e4 kg,
-        sizes and offsets up to 100 m, inertia entries up to 1e5 kg m^2."""
-        if not (np.isfinite(self.mass) and 0 < self.mass <= 1e4):
-            raise ModelError(f"body: mass must be within (0, 1e4] kg, got {self.mass:g}")
-        lengths = np.array([*self.size, *self.center, *(self.com or ())], float)
-        if not (np.isfinite(lengths).all() and np.abs(lengths).max() <= 100.0):
-            raise ModelError("body: size, centre and centre of mass must be finite and within 100 m")
-        if self.inertia is not None:
-            I = np.array(self.inertia, float)
-            if not (np.isfinite(I).all() and np.abs(I).max() <= 1e5):
-                raise ModelError(f"body: inertia entries must be finite and within 1e5 kg m^2, got up to {np.abs(I).max():g}")
 
     @property
     def com_point(self) -> Array:
@@ -214,6 +207,8 @@ def walker(
         raise ModelError(f"{name}: a walker needs at least one leg")
     if not (np.isfinite(chassis.mass) and chassis.mass > 0):
         raise ModelError(f"{name}: body.mass must be a positive finite number of kg, got {chassis.mass}")
+    if chassis.mass > MAX_BODY_MASS:  # beyond it MuJoCo's integration of a leg-sized machine overflows
+        raise ModelError(f"{name}: body.mass over {MAX_BODY_MASS:g} kg is not a walking machine, got {chassis.mass:g}")
     if not all(np.isfinite(s) and s > 0 for s in chassis.size):
         raise ModelError(f"{name}: body.size must be three positive lengths, got {list(chassis.size)}")
     vals = [*chassis.center, *(chassis.com or ()), foot_radius, gravity]
@@ -224,6 +219,8 @@ def walker(
         raise ModelError(f"{name}: a body size or leg placement over {MAX_LENGTH:g} m is not a machine (check the units)")
     if chassis.inertia is not None:
         inertia = np.array(chassis.inertia, float)
+        if not np.isfinite(inertia).all() or np.abs(inertia).max() > MAX_BODY_INERTIA:
+            raise ModelError(f"{name}: body.inertia entries must be finite and at most {MAX_BODY_INERTIA:g} kg m^2")
         if inertia.shape != (3, 3) or not np.allclose(inertia, inertia.T) or np.linalg.eigvalsh(inertia).min() <= 0:
             raise ModelError(f"{name}: body.inertia must be a symmetric positive definite 3x3 matrix")
     if not foot_radius >= 0 or not gravity > 0:
