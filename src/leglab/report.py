@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import os
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -90,6 +90,28 @@ def _walk_files(walks: Mapping[str, Any], terrains: Mapping[str, Any], folder: P
     return summary
 
 
+def _beside(here: Callable[[], Any], there: Callable[..., Any], *args: Any, **kwargs: Any) -> tuple[Any, Any]:
+    """``(here(), there(*args, **kwargs))``, the second in a spawned process at the same time
+    where there is a second core and a worker can start (a script without the ``__main__``
+    guard, or read from standard input, cannot: then one after the other here). The files
+    written are the same either way: each part writes its own."""
+    from .studies.base import main_importable
+
+    if (os.cpu_count() or 1) > 1 and main_importable():
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures.process import BrokenProcessPool
+
+        try:
+            with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
+                future = pool.submit(there, *args, **kwargs)
+                mine = here()
+                return mine, future.result()
+        except BrokenProcessPool:
+            pass  # the worker could not start: the second part runs here
+    return here(), there(*args, **kwargs)
+
+
 def write_machine_report(rig: Mapping[str, MotionResult], walks: Mapping[str, Any], terrains: Mapping[str, Any],
                          out_dir: str | os.PathLike[str], *, machine: Walker | None = None, parents: bool = False,
                          gif: bool = True, fmt: str = "png") -> Path:
@@ -100,9 +122,10 @@ def write_machine_report(rig: Mapping[str, MotionResult], walks: Mapping[str, An
     def fill(tmp: Path) -> None:
         first = next(iter(walks.values()), None)
         title = "" if first is None else f"{first.walker} walking: flat against rough ({first.motor})"
-        summary = {"rig": _rig_files(rig, tmp, prefix="rig_", fmt=fmt),
-                   "machine": _walk_files(walks, terrains, tmp, title=title, gifs=gif, machine=machine, fmt=fmt)}
-        _write_summary(tmp, summary)
+        # the walk's files (CSV, figure, GIFs) in a second process while this one writes the rig's
+        rig_summary, walk_summary = _beside(lambda: _rig_files(rig, tmp, prefix="rig_", fmt=fmt), _walk_files,
+                                            walks, terrains, tmp, title=title, gifs=gif, machine=machine, fmt=fmt)
+        _write_summary(tmp, {"rig": rig_summary, "machine": walk_summary})
 
     return write_folder(out_dir, fill, parents=parents)
 

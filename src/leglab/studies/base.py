@@ -11,7 +11,7 @@ from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-__all__ = ["Progress", "terrain_key", "default_workers", "run_walks"]
+__all__ = ["Progress", "terrain_key", "default_workers", "main_importable", "run_walks"]
 
 Progress = Callable[[str, float], None]
 """``progress(description, done)``: what the study is doing and the fraction finished (0 to 1)."""
@@ -31,7 +31,7 @@ def default_workers() -> int:
     return min(2, os.cpu_count() or 1)
 
 
-def _main_importable() -> bool:
+def main_importable() -> bool:
     """Whether a fresh process can import the caller's main module, as ``spawn`` does: not a
     script read from standard input (``python - < script.py``: its ``__file__`` names no file)."""
     main = sys.modules.get("__main__")
@@ -53,7 +53,7 @@ def run_walks(walker: Any, terrains: Mapping[str, Any], *, workers: int, progres
     script read from standard input) the walks run here, one after the other, with the same
     results. ``progress`` hears of each walk over ``done0`` to ``done0 + share``."""
     n = len(terrains)
-    if workers > 1 and n > 1 and _main_importable():
+    if workers > 1 and n > 1 and main_importable():
         try:
             return _run_pool(walker, terrains, workers, progress, label, done0, share, kwargs)
         except BrokenProcessPool:
