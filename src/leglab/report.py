@@ -97,6 +97,7 @@ def _beside(here: Callable[[], Any], there: Callable[..., Any], *args: Any, **kw
     written are the same either way: each part writes its own."""
     from .studies.base import main_importable
 
+    done: list[Any] = []  # here()'s result, once: a worker lost after it must not make it write twice
     if (os.cpu_count() or 1) > 1 and main_importable():
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
@@ -105,11 +106,11 @@ def _beside(here: Callable[[], Any], there: Callable[..., Any], *args: Any, **kw
         try:
             with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
                 future = pool.submit(there, *args, **kwargs)
-                mine = here()
-                return mine, future.result()
+                done.append(here())
+                return done[0], future.result()
         except BrokenProcessPool:
-            pass  # the worker could not start: the second part runs here
-    return here(), there(*args, **kwargs)
+            pass  # the worker could not start, or died: the second part runs here
+    return (done[0] if done else here()), there(*args, **kwargs)
 
 
 def write_machine_report(rig: Mapping[str, MotionResult], walks: Mapping[str, Any], terrains: Mapping[str, Any],

@@ -64,7 +64,6 @@ def dask_client(address: str | None) -> tuple[Any, Any]:
     else the scheduler at ``address`` (``host:port`` or ``tcp://host:port``), every connection
     wait bounded (15 s in all); returns ``(client, cluster or None)``. A malformed address, a scheduler
     that does not answer or answers garbage is a :class:`LeglabError`."""
-
     try:
         import dask
         from dask.distributed import Client, LocalCluster

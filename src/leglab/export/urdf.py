@@ -95,11 +95,11 @@ def to_urdf(model: SerialChain, *, name: str | None = None) -> str:
     from lxml import etree  # yourdfpy's own XML library
 
     text = str(etree.tostring(urdf.write_xml(), xml_declaration=True, pretty_print=True, encoding="utf-8").decode())
-    _read_back(model, text)
+    _read_back(model, g, text)
     return text
 
 
-def _read_back(model: SerialChain, text: str) -> None:
+def _read_back(model: SerialChain, g: SerialChain, text: str) -> None:
     """The written text read by leglab's own reader must be the same chain: the same joints,
     limits and names, and the same tool pose and mass matrix at a few configurations (to 1e-12
     of their scale), or nothing is reported written."""
@@ -107,7 +107,7 @@ def _read_back(model: SerialChain, text: str) -> None:
     from ..io.urdf import from_urdf
 
     back = from_urdf(text)
-    same = (back.n == model.n and tuple(back.joint_names) == tuple(to_general(model).joint_names)
+    same = (back.n == model.n and tuple(back.joint_names) == tuple(g.joint_names)
             and bool(np.all(back.prismatic == model.prismatic))
             and np.array_equal(np.clip(back.qlim, -1e300, 1e300), np.clip(model.qlim, -1e300, 1e300)))
     if same:

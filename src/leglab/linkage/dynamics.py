@@ -81,6 +81,11 @@ def _plate(pts: Array) -> tuple[Array, Array, Array]:
     x1, y1 = np.roll(x, -1, axis=-1), np.roll(y, -1, axis=-1)
     cr = x * y1 - x1 * y
     A = 0.5 * np.sum(cr, axis=-1)
+    Jo = np.sum((x * x + x * x1 + x1 * x1 + y * y + y * y1 + y1 * y1) * cr, axis=-1) / 12.0  # polar, about origin
+    diag2 = np.ptp(x, axis=-1) ** 2 + np.ptp(y, axis=-1) ** 2  # >= the bar's length squared, below
+    if not np.any(np.abs(A) <= 1e-9 * diag2):  # a real plate everywhere (the usual case): no bar to find
+        cx, cy = np.sum((x + x1) * cr, axis=-1) / (6 * A), np.sum((y + y1) * cr, axis=-1) / (6 * A)
+        return np.abs(A), np.stack([cx, cy], axis=-1), Jo / A - (cx * cx + cy * cy)
     # the bar through collinear points: along the direction to the point farthest from the first
     r = pts - pts[..., :1, :]
     far = np.take_along_axis(r, np.argmax(np.sum(r * r, -1), -1)[..., None, None], axis=-2)[..., 0, :]
@@ -93,7 +98,6 @@ def _plate(pts: Array) -> tuple[Array, Array, Array]:
     mid = pts[..., 0, :] + 0.5 * (np.max(t, -1) + np.min(t, -1))[..., None] * u
     cx = np.where(flat, mid[..., 0], np.sum((x + x1) * cr, axis=-1) / (6 * A_))
     cy = np.where(flat, mid[..., 1], np.sum((y + y1) * cr, axis=-1) / (6 * A_))
-    Jo = np.sum((x * x + x * x1 + x1 * x1 + y * y + y * y1 + y1 * y1) * cr, axis=-1) / 12.0  # polar, about origin
     unit_inertia = np.where(flat, length**2 / 12.0, Jo / A_ - (cx * cx + cy * cy))
     return np.where(flat, 0.0, np.abs(A)), np.stack([cx, cy], axis=-1), unit_inertia
 
