@@ -89,8 +89,11 @@ def test_friction_power_is_never_positive(mini):
 
 # the same rig before pin friction existed (main at 22c26d8): the sum of its torques and a hash;
 # re-pinned when the links' mass properties moved to NumPy's position pass (session 7: the COMs
-# moved by ~1e-17 m, the torque sum by 2.5e-13 of itself; was -0.2993498436647095, "3143ddba7b9178a2")
-GOLDEN_SUM, GOLDEN_HASH = -0.29934984366463524, "9ead39f1cec39d4f"
+# moved by ~1e-17 m, the torque sum by 2.5e-13 of itself; was -0.2993498436647095, "3143ddba7b9178a2"),
+# and again when the MuJoCo model's link positions did (session 8: assemble_numpy for the one angle
+# the model is built at, so an MJCF export needs no numba; the sum moved by 2.5e-13 of itself; was
+# -0.29934984366463524, "9ead39f1cec39d4f")
+GOLDEN_SUM, GOLDEN_HASH = -0.2993498436647113, "6a5d24dea00f96e0"
 
 
 @pytest.mark.parametrize("pf", [None, PinFriction(mu=0.0, radius=1.5e-3)], ids=["none", "mu0"])

@@ -6,9 +6,17 @@ Errors a user can cause come out as one line on stderr and exit code 2, never a 
 
 from __future__ import annotations
 
+import os
 import sys
 import warnings
 from typing import Any
+
+# leglab's work is batches of small matrices, spread over the cores by its own threads and
+# processes (leglab._threads, the walk pool, Dask); OpenBLAS's thread pool adds nothing there
+# but its start-up, about 0.1 s of CPU on every command in threads that wait for work, and
+# competes with ours for the cores. Set before NumPy is first imported; a value the user has
+# set wins.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from ..errors import LeglabError, shorten
 from ..units import UnitWarning

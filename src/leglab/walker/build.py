@@ -38,7 +38,7 @@ from .._types import Array
 from ..drive import DCMotor, IdealMotor
 from ..drive.motors import DriveRegime
 from ..errors import ModelError
-from ..linkage import assemble
+from ..linkage.assemble import assemble_numpy
 from ..linkage.dynamics import equivalent_inertia, mass_properties
 from ..linkage.model import Linkage
 from ..spatial import quat_from_rpy
@@ -46,7 +46,7 @@ from ..terrain.tracks import Terrain, Tracks
 from .ground import Ground, _terrain_span, add_ground, contact_kw, ground, resolve
 from .leg_tree import GROUND, SHAFT, Closure, leg_tree
 from .model import Chassis, Leg, Walker, walker
-from .quasistatic import quasi_static
+from .rest import rest_turn
 
 __all__ = ["Built", "build", "to_xml", "loop_errors", "check_dt", "set_dc_regime"]
 
@@ -88,22 +88,22 @@ def check_dt(dt: float) -> None:
         raise ModelError(f"dt: expected a time step between 1e-6 and 0.01 s, got {dt}")
 
 
-def _leg_geometry(leg: Leg, drive: float) -> tuple[Array, Array, Any]:
-    """Body-frame positions (J, 3) of every point of the leg at shaft angle 0, the centre of
-    mass of each of its links there (L, 3) and its mass properties."""
+def _leg_geometry(leg: Leg, drive: float, props: Any) -> tuple[Array, Array]:
+    """Body-frame positions (J, 3) of every point of the leg at shaft angle 0 and the centre
+    of mass of each of its links there (L, 3), from its linkage's mass properties."""
     link = leg.linkage
     psi0 = float(np.mod(leg.linkage_angle(np.array([0.0]), drive)[0], 2 * np.pi))
-    asm = assemble(link, [psi0])
+    asm = assemble_numpy(link, [psi0])  # one angle: NumPy, not the compiled kernel
     if not asm.ok[0]:
         raise ModelError(f"leg {leg.name!r} does not assemble at shaft angle 0")
-    xy, props = asm.xy[0], mass_properties(link)
+    xy = asm.xy[0]
     coms = []
     for b, body in enumerate(link.bodies):  # COM = p0 + u e + v n in the link's own frame (leg plane)
         p0 = xy[body.points[0]]
         e = (xy[body.points[1]] - p0) / np.linalg.norm(xy[body.points[1]] - p0)
         u, v = props.com_local[b]
         coms.append(p0 + u * e + v * np.array([-e[1], e[0]]))
-    return leg.to_body(xy), leg.to_body(np.array(coms)), props
+    return leg.to_body(xy), leg.to_body(np.array(coms))
 
 
 def _inertial(body: Any, mass: float, com: Array, I_planar: float) -> None:
@@ -167,9 +167,9 @@ def _start_pose(w: Walker, terrain: Tracks | None, distance: float, fixed: bool)
     """The quasi-static pose at shaft angle 0, standing on the ground at the terrain's start."""
     if fixed:
         return _Pose(0.0, 0.0, 0.0, 0.0)
-    qs = quasi_static(w, np.linspace(0, 2 * np.pi, 72, endpoint=False))
-    z0, pitch0, roll0 = float(qs.height[0]), float(qs.pitch[0]), float(qs.roll[0])
-    feet_x = qs.feet_world[..., 0] - qs.body_x[:, None]
+    rest = rest_turn(w)
+    z0, pitch0, roll0 = float(rest.height[0]), float(rest.pitch[0]), float(rest.roll[0])
+    feet_x = rest.feet_dx
     span = _terrain_span(terrain) if terrain is not None else None
     x0 = (span[0] + 0.05 - float(feet_x.min())) if span is not None else 0.0
     if span is not None and x0 + float(feet_x.max()) + distance > span[1]:
@@ -220,13 +220,16 @@ def _add_shafts_and_legs(spec: Any, chassis: Any, w: Walker, motor: IdealMotor |
     shafts: list[tuple[Array, Any]] = []
     eqs: dict[str, Any] = {}
     feet: list[tuple[str, str, Array]] = []
+    props: dict[int, Any] = {}  # the mass properties of each distinct linkage, computed once
     for leg in w.legs:
         piv = leg.crank_pivot()
         hit = next((s for s in shafts if np.allclose(s[0][[0, 2]], piv[[0, 2]], atol=1e-9)), None)
         if hit is None:
             hit = _add_shaft(chassis, len(shafts), piv, w, motor)
             shafts.append(hit)
-        _add_leg(spec, chassis, hit[1], hit[0], leg, w, eqs, feet)
+        if id(leg.linkage) not in props:
+            props[id(leg.linkage)] = mass_properties(leg.linkage)
+        _add_leg(spec, chassis, hit[1], hit[0], leg, w, eqs, feet, props[id(leg.linkage)])
     for k in range(1, len(shafts)):
         spec.add_equality(name=f"belt{k}", type=mujoco.mjtEq.mjEQ_JOINT, name1=f"shaft{k}", name2="shaft0",
                           data=[0, 1, 0, 0, 0] + [0] * 7)
@@ -274,11 +277,11 @@ def _add_closure(spec: Any, leg: Leg, c: Closure, anchor: Array, eq: dict[str, A
 
 
 def _add_leg(spec: Any, chassis: Any, shaft: Any, shaft_origin: Array, leg: Leg, w: Walker, eq: dict[str, Any],
-             feet: list[tuple[str, str, Array]]) -> None:
+             feet: list[tuple[str, str, Array]], props: Any) -> None:
     """The leg's links along its spanning tree, its loop closures (named into ``eq``) and its
     foot (appended to ``feet``)."""
     link = leg.linkage
-    P3, C3, props = _leg_geometry(leg, w.drive)
+    P3, C3 = _leg_geometry(leg, w.drive, props)
     tree, closures = leg_tree(link, name=leg.name)
     radius = 0.012 * float(np.max(np.ptp(P3[:, [0, 2]], axis=0)))
     mj: dict[int, Any] = {GROUND: chassis, SHAFT: shaft}

@@ -185,15 +185,15 @@ class Contact:
 
 def _supporting(w: Walker) -> float:
     """The mean number of feet carrying the machine over a quasi-static turn (at least 1)."""
-    from .quasistatic import quasi_static
+    from .rest import rest_turn
 
     if len(w.legs) < 3:
         return float(len(w.legs))
     try:
-        qs = quasi_static(w, np.linspace(0, 2 * np.pi, 72, endpoint=False))
+        rest = rest_turn(w)
     except ModelError:
         return float(len(w.legs))
-    return max(1.0, float(np.mean(qs.feet_in_contact)))
+    return max(1.0, float(np.mean(rest.feet_in_contact)))
 
 
 CLAMP_STEPS = 8

@@ -170,9 +170,9 @@ class Walker:
     @property
     def leg_size(self) -> float:
         """A length scale of the legs: the largest extent of the first leg's points over a turn (m)."""
-        from ..linkage import assemble
+        from ..linkage.assemble import assemble_numpy  # 72 angles: not worth numba's start-up
 
-        xy = assemble(self.legs[0].linkage, np.linspace(0, 2 * np.pi, 72, endpoint=False)).xy
+        xy = assemble_numpy(self.legs[0].linkage, np.linspace(0, 2 * np.pi, 72, endpoint=False)).xy
         return float(np.nanmax(np.nanmax(xy, axis=(0, 1)) - np.nanmin(xy, axis=(0, 1))))
 
     def rig_leg(self, leg: int = 0) -> Linkage:

@@ -26,11 +26,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._types import Array
 from ..errors import ModelError
-from ..linkage import assemble
-from ..linkage.assemble import check_params
+from ..linkage.assemble import assemble, assemble_numpy, check_params
 from ..linkage.dynamics import mass_properties
 from ..terrain import Profile
-from . import _kernel
 from .model import Leg, Walker
 
 __all__ = ["QuasiStatic", "quasi_static", "WalkerMetrics", "walker_metrics", "walker_fields", "WALKER_FIELDS",
@@ -96,8 +94,12 @@ def feet_and_com(walker: Walker, theta: ArrayLike, *, params: ArrayLike | None =
 
     Each linkage is solved once, at the distinct crank angles its legs need (on a regular shaft
     grid with phases on the grid, every leg's angles are the same set), and the legs index it."""
-    th = np.atleast_1d(np.asarray(theta, float))
-    p = _check(walker, params)
+    return _feet_and_com(walker, np.atleast_1d(np.asarray(theta, float)), _check(walker, params), compiled=True)
+
+
+def _feet_and_com(walker: Walker, th: Array, p: Array | None, *, compiled: bool) -> tuple[Array, Array, Array]:
+    """:func:`feet_and_com` by the compiled kernels (``compiled``) or by NumPy alone (one
+    machine's pose without numba's start-up; the kernels' oracle in the tests)."""
     N, K = th.size, len(walker.legs)
     batch = () if p is None else p.shape[:-1]
     D = int(np.prod(batch, dtype=int))
@@ -108,33 +110,67 @@ def feet_and_com(walker: Walker, theta: ArrayLike, *, params: ArrayLike | None =
     for i, leg in enumerate(walker.legs):
         groups.setdefault(id(leg.linkage), []).append(i)
     for members in groups.values():
-        link = walker.legs[members[0]].linkage
-        lp = _leg_params(walker, walker.legs[members[0]], p)
-        psi = np.concatenate([np.mod(walker.legs[i].linkage_angle(th, walker.drive), 2 * np.pi) for i in members])
-        psi = np.where(np.isclose(psi, 2 * np.pi, rtol=0, atol=1e-12), 0.0, psi)
-        uniq, inv = np.unique(np.round(psi, 11), return_inverse=True)
-        asm = assemble(link, uniq, params=lp)
-        if not np.all(asm.ok):
-            raise ModelError(f"{walker.name}: leg {link.name!r} does not assemble at every shaft angle asked for")
-        xy = np.ascontiguousarray(asm.xy.reshape(D, uniq.size, -1, 2))
-        props = mass_properties(link, params=lp)
-        L = len(link.bodies)
-        mass = np.ascontiguousarray(np.broadcast_to(props.mass, batch + (L,)).reshape(D, L))
-        cl = np.broadcast_to(props.com_local, batch + (L, 2)).reshape(D, L, 2)
-        Cm = np.empty((D, uniq.size, 2))
-        _kernel.leg_com(xy, np.array([b.points[0] for b in link.bodies], np.int64),
-                        np.array([b.points[1] for b in link.bodies], np.int64), np.ascontiguousarray(cl[..., 0]),
-                        np.ascontiguousarray(cl[..., 1]), mass, Cm)
-        Mleg = mass.sum(axis=-1)
-        legs = [walker.legs[i] for i in members]
-        off = np.array([[lg.x, lg.y, lg.z, i] for lg, i in zip(legs, members, strict=True)], float)
-        _kernel.place_legs(np.ascontiguousarray(xy[:, :, link.foot, :]), Cm, Mleg,
-                           np.ascontiguousarray(inv.reshape(len(members), N).astype(np.int64)),
-                           np.array([lg.sign for lg in legs]), off, float(walker.foot_radius), F, C)
-        msum = msum + Mleg * len(members)
+        msum = msum + _place_linkage(walker, members, th, p, batch, compiled, F, C) * len(members)
     C += walker.chassis.mass * walker.chassis.com_point
     C /= msum[:, None, None]
     return F.reshape(batch + (N, K, 3)), C.reshape(batch + (N, 3)), msum.reshape(batch)
+
+
+def _place_linkage(walker: Walker, members: list[int], th: Array, p: Array | None, batch: tuple[int, ...], compiled: bool,
+                   F: Array, C: Array) -> Array:
+    """The legs ``members`` (sharing one linkage) into the feet ``F`` and the mass moment
+    ``C``; returns the leg's mass (D,)."""
+    D, N = F.shape[0], th.size
+    link = walker.legs[members[0]].linkage
+    lp = _leg_params(walker, walker.legs[members[0]], p)
+    psi = np.concatenate([np.mod(walker.legs[i].linkage_angle(th, walker.drive), 2 * np.pi) for i in members])
+    psi = np.where(np.isclose(psi, 2 * np.pi, rtol=0, atol=1e-12), 0.0, psi)
+    uniq, inv = np.unique(np.round(psi, 11), return_inverse=True)
+    asm = (assemble if compiled else assemble_numpy)(link, uniq, params=lp)
+    if not np.all(asm.ok):
+        raise ModelError(f"{walker.name}: leg {link.name!r} does not assemble at every shaft angle asked for")
+    xy = np.ascontiguousarray(asm.xy.reshape(D, uniq.size, -1, 2))
+    props = mass_properties(link, params=lp)
+    L = len(link.bodies)
+    mass = np.ascontiguousarray(np.broadcast_to(props.mass, batch + (L,)).reshape(D, L))
+    cl = np.broadcast_to(props.com_local, batch + (L, 2)).reshape(D, L, 2)
+    i0 = np.array([b.points[0] for b in link.bodies], np.int64)
+    i1 = np.array([b.points[1] for b in link.bodies], np.int64)
+    Mleg = mass.sum(axis=-1)
+    legs = [walker.legs[i] for i in members]
+    off = np.array([[lg.x, lg.y, lg.z, i] for lg, i in zip(legs, members, strict=True)], float)
+    idx = np.ascontiguousarray(inv.reshape(len(members), N).astype(np.int64))
+    sign = np.array([lg.sign for lg in legs])
+    if not compiled:
+        _place_legs_numpy(xy, i0, i1, cl, mass, link.foot, idx, sign, off, float(walker.foot_radius), F, C)
+        return Mleg
+    from . import _kernel  # numba: loaded where a kernel runs, not with the module
+
+    Cm = np.empty((D, uniq.size, 2))
+    _kernel.leg_com(xy, i0, i1, np.ascontiguousarray(cl[..., 0]), np.ascontiguousarray(cl[..., 1]), mass, Cm)
+    _kernel.place_legs(np.ascontiguousarray(xy[:, :, link.foot, :]), Cm, Mleg, idx, sign, off, float(walker.foot_radius), F, C)
+    return Mleg
+
+
+def _place_legs_numpy(xy: Array, i0: NDArray[np.int64], i1: NDArray[np.int64], cl: Array, mass: Array, foot: int,
+                      idx: NDArray[np.int64], sign: Array, off: Array, radius: float, F: Array, C: Array) -> None:
+    """The legs of one linkage into the feet ``F`` (D, N, K, 3) and the mass moment ``C``
+    (D, N, 3), by array operations: each link's centre of mass is its first point plus the
+    local offset (u, v) in the frame whose x points to its second point; a leg at ``off``
+    (x, y, z, k) takes the linkage's solution at its angle indices, x mirrored by ``sign``."""
+    A = xy[:, :, i0, :]  # (D, U, L, 2)
+    E = xy[:, :, i1, :] - A
+    E = E / np.linalg.norm(E, axis=-1, keepdims=True)
+    Eperp = np.stack([-E[..., 1], E[..., 0]], axis=-1)
+    com = A + cl[:, None, :, :1] * E + cl[:, None, :, 1:] * Eperp
+    Cm = np.einsum("dl,duli->dui", mass, com)  # sum over links of m_b c_b
+    Mleg = mass.sum(axis=-1)[:, None]
+    for g, (x, y, z, k) in enumerate(off):
+        j = idx[g]
+        F[:, :, int(k)] = np.stack([np.broadcast_to(x + sign[g] * xy[:, j, foot, 0], F.shape[:2]),
+                                    np.full(F.shape[:2], y), z + xy[:, j, foot, 1] - radius], axis=-1)
+        C += np.stack([Mleg * x + sign[g] * Cm[:, j, 0], np.broadcast_to(Mleg * y, F.shape[:2]), Mleg * z + Cm[:, j, 1]],
+                      axis=-1)
 
 
 def symmetric_twins(walker: Walker) -> list[int] | None:
@@ -180,6 +216,7 @@ def _pose(F: Array, c: Array, G: Array, twins: list[int] | None, flat: float | N
     """Up vector n (D, N, 3), height (D, N), stable (D, N) and the support's feet and load
     shares (D, N, 3) along the shaft angles (``flat``: the ground height when it is level
     everywhere, which takes the hull kernel)."""
+    from . import _kernel  # numba: loaded where a kernel runs
     D, N = F.shape[0], F.shape[1]
     h = np.empty((D, N))
     stable = np.empty((D, N), np.bool_)
@@ -203,6 +240,7 @@ def _pose(F: Array, c: Array, G: Array, twins: list[int] | None, flat: float | N
 def support_margin(px: Array, py: Array, contact: NDArray[np.bool_], qx: Array, qy: Array) -> Array:
     """Signed distance (m) from ``(qx, qy)`` (...,) to the convex hull of the points
     ``(px, py)`` (..., K) where ``contact``; positive inside, ``-inf`` with no point."""
+    from . import _kernel  # numba: loaded where a kernel runs
     shape = np.shape(qx)
     K = np.shape(px)[-1]
     out = np.empty(int(np.prod(shape, dtype=int)))
@@ -239,6 +277,7 @@ def quasi_static(
     >>> bool(qs.stable.all()), int(qs.feet_in_contact.min()) >= 4
     (True, True)
     """
+    from . import _kernel  # numba: loaded where a kernel runs
     th = np.linspace(0.0, 2 * np.pi, 360, endpoint=False) if theta is None else np.atleast_1d(np.asarray(theta, float))
     if th.ndim != 1 or th.size < 2 or not np.all(np.isfinite(th)):
         raise ModelError("theta: expected at least two finite shaft angles (rad)")
