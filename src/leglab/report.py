@@ -348,8 +348,10 @@ def _comparison_record(r: Any) -> dict[str, Any]:
         "terrains": dict(r.terrains), "seeds": list(r.seeds), "seconds": r.seconds, "settle_s": r.settle,
         "ground": r.ground, "level": r.level, "metrics": list(r.metrics),
         "rows": [c.to_dict() for c in r.cells.values()],
-        "pairs": [p.to_dict() for p in r.pairs],
+        "pairs": [p.to_dict() | ({} if r.sensitivity is None else {"holds_across_range": r.sensitivity.holds_across(p)})
+                  for p in r.pairs],
         "verdicts": r.verdicts(),
+        "sensitivity": None if r.sensitivity is None else r.sensitivity.to_dict(),
         "walks": {f"{m}/{t}": runs for (m, t), runs in r.summaries.items()},
     }
 

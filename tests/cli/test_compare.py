@@ -56,6 +56,25 @@ def test_compare_two_machines_on_flat_and_rough_ground(capsys, tmp_path, monkeyp
     assert len(csv) == 5 and csv[0].startswith("machine,terrain,walks,mean_forward_speed_mps_mean")
 
 
+def test_compare_with_the_sensitivity_check(capsys, tmp_path, monkeypatch):
+    """--sensitivity: every verdict line says whether it holds across the ground's range, and
+    summary.json carries each setting's pairs (flat ground: one exact walk per setting)."""
+    monkeypatch.setattr("leglab.studies.compare.default_workers", lambda: 1)
+    light, heavy = _machine(tmp_path, "light", 0.15), _machine(tmp_path, "heavy", 0.6)
+    rep = tmp_path / "rep"
+    code, text, err = run(capsys, "compare", light, heavy, "--terrain", "flat", "--seconds", "0.6", "--settle", "0.2",
+                          "--sensitivity", "--sensitivity-seeds", "2", "--out", str(rep))
+    assert code == 0, err
+    verdicts = [ln for ln in text.splitlines() if ln.startswith("on flat, ")]
+    assert len(verdicts) == 7 and all("across the ground's range" in ln for ln in verdicts)
+    torque = next(ln for ln in verdicts if "torque continuous (RMS)" in ln)
+    assert "holds across the ground's range (timeconst=0.0005, timeconst=0.0125, mu=0.3, mu=0.6" in torque
+    s = json.loads((rep / "summary.json").read_text())
+    assert set(s["sensitivity"]["settings"]) == {"default", "timeconst=0.0005", "timeconst=0.0125", "mu=0.3", "mu=0.6"}
+    assert all(len(v) == 7 for v in s["sensitivity"]["pairs"].values())
+    assert next(p for p in s["pairs"] if p["metric"] == "torque_rms_Nm")["holds_across_range"] is True
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["mini_beest", "no_such_walker"], "not a file and not a built-in model"),
     (["mini_beest"], "give at least two machines"),
@@ -69,6 +88,7 @@ def test_compare_two_machines_on_flat_and_rough_ground(capsys, tmp_path, monkeyp
     (["mini_beest", "paper_walker", "--seconds", "-1"], "--seconds: expected a positive time"),
     (["mini_beest", "paper_walker", "--seconds", "1", "--settle", "0.8"], "at most half a walk"),
     (["mini_beest", "paper_walker", "--figures", "bmp"], "--figures"),
+    (["mini_beest", "paper_walker", "--sensitivity", "--sensitivity-seeds", "9"], "must not exceed seeds"),
 ])
 def test_bad_input_is_one_line_and_exit_2(capsys, tmp_path, monkeypatch, args, message):
     monkeypatch.chdir(tmp_path)

@@ -12,6 +12,8 @@ import pytest
 from leglab.errors import ModelError
 from leglab.studies.compare import (
     METRICS,
+    CompareSensitivity,
+    PairDifference,
     compare_machines,
     compare_summaries_by_seed,
     random_terrain,
@@ -98,6 +100,36 @@ def test_random_terrains_are_the_seeded_kinds():
                                         "step:5", "slope:3")] == [False, True, True, True, True, False, False, False]
 
 
+def _pair(mean: float, half: float, a: str = "a", b: str = "b") -> PairDifference:
+    from leglab.studies.stats import Interval
+
+    d = Interval(mean=mean, low=mean - half, high=mean + half, half_width=half, std=half, n=4)
+    return PairDifference(metric="torque_rms_Nm", terrain="t", a=a, b=b, paired=True, difference=d)
+
+
+def _sens(*settings: PairDifference) -> CompareSensitivity:
+    labels = ["default", "timeconst=0.0005", "timeconst=0.0125", "mu=0.3", "mu=0.6"][:len(settings)]
+    fields = {lab: ("", math.nan) if lab == "default" else (lab.split("=")[0], float(lab.split("=")[1])) for lab in labels}
+    return CompareSensitivity(fields=fields, grounds={lab: lab for lab in labels}, seeds=(1, 2),
+                              pairs={lab: (p,) for lab, p in zip(labels, settings, strict=True)})
+
+
+def test_a_verdict_holds_across_the_range_only_if_separated_with_one_sign_at_every_setting():
+    main = _pair(2.0, 0.5)
+    held = _sens(main, _pair(1.0, 0.5), _pair(3.0, 2.0))
+    assert held.holds_across(main) is True and held.sentence(main).startswith("holds across the ground's range")
+    weak = _sens(main, _pair(1.0, 0.5), _pair(1.0, 2.0))  # the third setting's interval holds 0
+    assert weak.holds_across(main) is False and "timeconst=0.0125: not separated" in weak.sentence(main)
+    flipped = _sens(main, _pair(-1.0, 0.5))  # separated, but the other way
+    assert flipped.holds_across(main) is False and "timeconst=0.0005: the other way" in flipped.sentence(main)
+    # asked for the reversed pair (b, a), the same verdict
+    back = _pair(-2.0, 0.5, a="b", b="a")
+    assert held.holds_across(back) is True and flipped.holds_across(back) is False
+    undefined = CompareSensitivity(fields=held.fields, grounds=held.grounds, seeds=(1, 2),
+                                   pairs={**held.pairs, "mu=0.3": (replace(main, difference=None),)})
+    assert undefined.holds_across(main) is None
+
+
 # -- walked: a small comparison on rough ground (3 seeds: t = 4.3; each walk 0.6 s with the crank at 150 rpm, one
 # turn in 0.4 s after the start-up); flat ground walked end to end in tests/cli/test_compare.py -------------------
 
@@ -149,8 +181,30 @@ def test_the_result_holds_every_machine_terrain_and_pair(study):
     assert len(study.verdicts()) == len(study.pairs)
 
 
+def test_the_sensitivity_check_walks_every_setting_on_the_same_ground(quick):
+    """Flat ground (one exact walk per machine and setting): four times the body's mass raises
+    the RMS torque at every ground setting, so that verdict holds across the range; a machine
+    against an equal copy differs by exactly 0 everywhere, which is never a verdict."""
+    heavy = replace(quick, chassis=replace(quick.chassis, mass=4 * quick.chassis.mass))
+    r = compare_machines({"quick": quick, "again": replace(quick), "heavy": heavy}, ["flat"], seeds=2, seconds=0.6,
+                         settle=0.2, workers=1, sensitivity=True, sensitivity_seeds=2)
+    s = r.sensitivity
+    assert s is not None and list(s.pairs) == ["default", "timeconst=0.0005", "timeconst=0.0125", "mu=0.3", "mu=0.6"]
+    assert s.fields["mu=0.3"] == ("mu", 0.3) and s.grounds["mu=0.3"].endswith("mu=0.3")
+    torque = r.pair("quick", "heavy", "flat", "torque_rms_Nm")
+    at = s.across(torque)
+    assert all(p.difference.mean > 0 for p in at.values()) and s.holds_across(torque) is True
+    assert len({p.difference.mean for p in at.values()}) == 5  # each setting walked, none a copy of another
+    same = r.pair("quick", "again", "flat", "torque_rms_Nm")
+    assert all(p.difference.mean == 0.0 for p in s.across(same).values()) and s.holds_across(same) is False
+    assert all("across the ground's range" in v for v in r.verdicts())
+    json.dumps(s.to_dict(), allow_nan=True)
+
+
 @pytest.mark.parametrize(("kwargs", "match"), [
     ({"seeds": 1}, "needs at least 2 seeds"),
+    ({"sensitivity": True, "sensitivity_seeds": 1}, "needs at least 2 seeds"),
+    ({"sensitivity": True, "sensitivity_seeds": 3}, "must not exceed seeds"),
     ({"terrains": ["flat", "flat"]}, "given twice"),
     ({"terrains": ["bumpy"]}, "unknown terrain"),
     ({"terrains": []}, "at least one terrain"),

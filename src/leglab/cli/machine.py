@@ -403,9 +403,12 @@ def _compare_labels(args: list[str], walkers: list[Any]) -> dict[str, Any]:
     return labels
 
 
-def _check_compare_cost(machines: dict[str, Any], terrains: list[str], seeds: int, seconds: float, yes: bool) -> None:
-    """Refuse a comparison estimated at over an hour (the walks one after the other) unless ``--yes``."""
+def _check_compare_cost(machines: dict[str, Any], terrains: list[str], seeds: int, seconds: float, yes: bool,
+                        sensitivity_seeds: int | None = None) -> None:
+    """Refuse a comparison estimated at over an hour (the walks one after the other) unless
+    ``--yes``; ``sensitivity_seeds``: the sensitivity check's seeds, its walks counted too."""
     from ..studies.compare import random_terrain
+    from ..studies.main_job import sensitivity_range
     from ..sweep import estimate_walk_seconds
 
     if not (math.isfinite(seconds) and seconds > 0):
@@ -413,6 +416,9 @@ def _check_compare_cost(machines: dict[str, Any], terrains: list[str], seeds: in
     if not 1 <= seeds <= 1000:
         raise ModelError(f"--seeds: expected 1 to 1000, got {seeds}")
     per = sum(seeds if random_terrain(t) else 1 for t in terrains)
+    if sensitivity_seeds is not None:
+        settings = sum(len(v) for v in sensitivity_range().values())
+        per += settings * sum(min(sensitivity_seeds, seeds) if random_terrain(t) else 1 for t in terrains)
     est = sum(estimate_walk_seconds(len(w.legs), seconds, 2.5e-4, per) for w in machines.values())
     if est > 3600 and not yes:
         raise ModelError(f"compare: {per * len(machines)} walks of {seconds:g} s: about {est / 3600:.1f} h of computing "
@@ -457,6 +463,11 @@ def compare(
                                                "(the same for every machine).")] = "hard_floor",
     out_dir: Annotated[str | None, typer.Option("--out", help="Report folder (default out/compare_<machines>).")] = None,
     figures: Annotated[str, typer.Option("--figures", help="Format of the figure: png, svg or pdf.")] = "png",
+    sensitivity: Annotated[bool, typer.Option(
+        "--sensitivity", help="Also compare at each end of the ground's contact stiffness (2 and 50 time steps) and "
+                              "friction (0.3, 0.6): does each verdict hold across that range?")] = False,
+    sensitivity_seeds: Annotated[int, typer.Option(
+        "--sensitivity-seeds", help="Seeds per random terrain at each varied setting (>= 2, at most --seeds).")] = 4,
     yes: Annotated[bool, typer.Option("--yes", help="Run walks estimated to take over an hour.")] = False,
     json_out: JsonOpt = False,
 ) -> None:
@@ -476,17 +487,19 @@ def compare(
     target = out_dir or f"out/compare_{'_'.join(w.name for w in machines.values())}"[:120]
     check_folder_target(target, parents=out_dir is None)  # refuse a user's folder before any work
     terrains = list(terrain) if terrain else ["flat", "iso8608:C"]
-    _check_compare_cost(machines, terrains, seeds, seconds, yes)
+    _check_compare_cost(machines, terrains, seeds, seconds, yes, sensitivity_seeds if sensitivity else None)
     gnd = _ground(ground_preset)
     with Reporter(err, "comparing: walking") as bar:
         result = compare_machines(machines, terrains, seeds=seeds, seed=seed, seconds=seconds, settle=settle,
-                                  ground_preset=gnd, progress=lambda what, done: bar(what, 0.95 * done))
+                                  ground_preset=gnd, sensitivity=sensitivity, sensitivity_seeds=sensitivity_seeds,
+                                  progress=lambda what, done: bar(what, 0.95 * done))
         bar.stage("writing the report", 0.95)
         folder = write_comparison_report(result, target, parents=out_dir is None, fmt=fmt)
         bar.stage("report written", 1.0)
     if json_out:
         _dump({"report": str(folder), "rows": [c.to_dict() for c in result.cells.values()],
-               "pairs": [p.to_dict() for p in result.pairs]})
+               "pairs": [p.to_dict() for p in result.pairs],
+               "sensitivity": None if result.sensitivity is None else result.sensitivity.to_dict()})
         return
     out.print(_compare_table(result))
     for line in result.verdicts():

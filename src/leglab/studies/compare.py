@@ -24,6 +24,13 @@ leave out the first ``settle`` s of every walk (the start-up).
 - :meth:`PairDifference.sentence`: the verdict in words, saying which machine is better where
   :data:`METRICS` says which way is better.
 
+With ``sensitivity``, the comparison is made again at the ends of the ground's uncertain
+contact (:func:`leglab.studies.main_job.sensitivity_range`: MuJoCo's contact time constant 2 dt
+and 50 dt, friction 0.3 and 0.6, the main job's range and sources), every machine on the same
+first ``sensitivity_seeds`` seeds; a verdict **holds across the range**
+(:meth:`CompareSensitivity.holds_across`) when the pair is separated with the same sign at every
+setting, the preset's own ground included (:class:`CompareSensitivity`).
+
 A figure not finite in some walk (a cost of transport with an ideal motor, which draws no
 electrical power; a stability margin of a machine never supported) is *undefined* for that
 machine and terrain, never averaged. Pure: no printing, no folders
@@ -42,10 +49,11 @@ from ..terrain import SEEDED_KINDS, parse, seeded
 from ..walker import Walker
 from ..walker.ground import Ground, ground
 from .base import Progress, default_workers, run_tasks, terrain_key
+from .main_job import SENSITIVITY_SEEDS, sensitivity_grounds
 from .stats import LEVEL, Interval, label, mean_interval
 
-__all__ = ["ComparisonResult", "MachineTerrain", "PairDifference", "compare_machines", "compare_summaries_by_seed",
-           "METRICS", "RANDOM_TERRAINS", "DEFAULT_SEEDS", "DEFAULT_SECONDS", "random_terrain"]
+__all__ = ["ComparisonResult", "CompareSensitivity", "MachineTerrain", "PairDifference", "compare_machines",
+           "compare_summaries_by_seed", "METRICS", "RANDOM_TERRAINS", "DEFAULT_SEEDS", "DEFAULT_SECONDS", "random_terrain"]
 
 METRICS: dict[str, tuple[str, int]] = {
     "mean_forward_speed_mps": ("speed", +1),
@@ -174,6 +182,63 @@ class PairDifference:
                 "sentence": self.sentence()}
 
 
+@dataclass(frozen=True)
+class CompareSensitivity:
+    """Every pair's verdict at each ground setting of the sensitivity check: ``fields`` (label
+    -> the (field, value) varied; ``default``: the comparison's own ground, ``("", nan)``),
+    ``grounds`` (label -> the ground's name), ``seeds`` (the varied settings' seeds, the first
+    of the comparison's) and ``pairs`` (label -> the pairs there, as
+    :attr:`ComparisonResult.pairs`; ``default``: the comparison's own, over all its seeds)."""
+
+    fields: dict[str, tuple[str, float]]
+    grounds: dict[str, str]
+    seeds: tuple[int, ...]
+    pairs: dict[str, tuple[PairDifference, ...]]
+
+    def across(self, p: PairDifference) -> dict[str, PairDifference]:
+        """The pair ``p`` (its machines, terrain and figure) at every setting, by label."""
+        out: dict[str, PairDifference] = {}
+        for lab, pairs in self.pairs.items():
+            for q in pairs:
+                if (q.metric, q.terrain) == (p.metric, p.terrain) and {q.a, q.b} == {p.a, p.b}:
+                    out[lab] = q if (q.a, q.b) == (p.a, p.b) else _reversed(q)
+        return out
+
+    def holds_across(self, p: PairDifference) -> bool | None:
+        """Whether ``p`` is separated with the same sign at every setting; None where it is
+        undefined at some setting."""
+        rows = list(self.across(p).values())
+        if len(rows) != len(self.pairs) or any(q.separated is None for q in rows):
+            return None
+        signs = {q.difference.mean > 0 for q in rows if q.difference is not None}
+        return all(q.separated for q in rows) and len(signs) == 1
+
+    def sentence(self, p: PairDifference) -> str:
+        """Where the verdict of ``p`` holds: ``holds across the ground's range (timeconst=0.0005,
+        ...)`` or where it does not (not separated, or the other way)."""
+        rows = self.across(p)
+        varied = [lab for lab in rows if lab != "default"]
+        held = self.holds_across(p)
+        if held is None:
+            return "across the ground's range: undefined at some setting"
+        if held:
+            return f"holds across the ground's range ({', '.join(varied)}; {len(self.seeds)} seeds each)"
+        sign = None if p.difference is None else p.difference.mean > 0
+        off = [f"{lab}: {'not separated' if not q.separated else 'the other way'}" for lab, q in rows.items()
+               if not q.separated or q.difference is None or (q.difference.mean > 0) != sign]
+        return f"does not hold across the ground's range ({'; '.join(off)}; {len(self.seeds)} seeds each)"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The record ``summary.json`` writes under ``sensitivity``."""
+        return {"method": ("the comparison again at each ground setting (the ends of the main job's sensitivity_range), "
+                           "every machine on the same seeds; a verdict holds across the range when the pair is separated "
+                           "with the same sign at every setting, the comparison's own ground included"),
+                "settings": {lab: {"field": f, "value": None if not f else v, "ground": self.grounds[lab]}
+                             for lab, (f, v) in self.fields.items()},
+                "seeds": list(self.seeds),
+                "pairs": {lab: [q.to_dict() for q in pairs] for lab, pairs in self.pairs.items()}}
+
+
 def figure_label(key: str) -> tuple[str, str, float]:
     """(name, display unit, factor from SI) of a compared figure (:data:`METRICS`' names, the
     units of :func:`leglab.studies.stats.label`)."""
@@ -200,6 +265,7 @@ class ComparisonResult:
     cells: dict[tuple[str, str], MachineTerrain]
     pairs: tuple[PairDifference, ...]
     summaries: dict[tuple[str, str], dict[str, dict[str, Any]]]
+    sensitivity: CompareSensitivity | None = None
 
     def cell(self, machine: str, terrain: str) -> MachineTerrain:
         """One machine on one terrain (its label and the terrain's key)."""
@@ -215,8 +281,10 @@ class ComparisonResult:
         raise ModelError(f"compare: no pair {a!r}, {b!r} on {terrain!r} for {metric!r}")
 
     def verdicts(self) -> list[str]:
-        """Every pair's verdict sentence, by terrain, then figure."""
-        return [p.sentence() for p in self.pairs]
+        """Every pair's verdict sentence, by terrain, then figure; with the sensitivity check,
+        each says whether it holds across the ground's range."""
+        sens = self.sensitivity
+        return [p.sentence() if sens is None else f"{p.sentence()}; {sens.sentence(p)}" for p in self.pairs]
 
 
 def _reversed(p: PairDifference) -> PairDifference:
@@ -357,13 +425,13 @@ def _cell(machine: str, terrain: str, spec: str, seeds: tuple[int, ...], runs: M
 
 
 def _walk_all(named: Mapping[str, Walker], tasks: Mapping[str, Mapping[str, Any]], walk_names: Mapping[str, list[str]],
-              nproc: int, progress: Progress | None) -> dict[tuple[str, str], dict[str, dict[str, Any]]]:
+              nproc: int, progress: Progress | None, share: float = 1.0) -> dict[tuple[str, str], dict[str, dict[str, Any]]]:
     """(machine, terrain) -> walk name -> summary: every machine takes the same tasks (so the
     same seeds), its walks shared by ``nproc`` processes."""
     summaries: dict[tuple[str, str], dict[str, dict[str, Any]]] = {}
     for i, (name, w) in enumerate(named.items()):
-        done = run_tasks(w, tasks, workers=nproc, progress=progress, label=name, done0=i / len(named),
-                         share=1 / len(named))
+        done = run_tasks(w, tasks, workers=nproc, progress=progress, label=name, done0=share * i / len(named),
+                         share=share / len(named))
         for key, wn in walk_names.items():
             summaries[(name, key)] = {n: dict(done[n].summary) for n in wn}
     return summaries
@@ -387,6 +455,7 @@ def compare_machines(machines: Mapping[str, Walker] | Sequence[Walker], terrains
                      *, seeds: int = DEFAULT_SEEDS, seed: int = 1, seconds: float = DEFAULT_SECONDS,
                      settle: float = 1.0, ground_preset: str | Ground = "hard_floor",
                      metrics: Sequence[str] = tuple(METRICS), level: float = LEVEL, workers: int | None = None,
+                     sensitivity: bool = False, sensitivity_seeds: int = SENSITIVITY_SEEDS,
                      progress: Progress | None = None) -> ComparisonResult:
     """Walk every machine on every terrain (the random ones over ``seeds`` seeds from ``seed``,
     the same for every machine) and compare them.
@@ -404,6 +473,9 @@ def compare_machines(machines: Mapping[str, Walker] | Sequence[Walker], terrains
     metrics : the summary keys compared (default :data:`METRICS`)
     workers : processes sharing each machine's walks (default ``min(2, os.cpu_count())``; the
         results are the same with 1)
+    sensitivity : also compare at each end of the ground's uncertain contact (stiffness and
+        friction, :func:`leglab.studies.main_job.sensitivity_range`), every machine on the first
+        ``sensitivity_seeds`` seeds (at least 2 where a terrain is random, at most ``seeds``)
     progress : ``progress(description, done)``, ``done`` from 0 to 1
 
     Returns
@@ -415,19 +487,50 @@ def compare_machines(machines: Mapping[str, Walker] | Sequence[Walker], terrains
     _check_seeds(terrains, seeds)
     _check_time(named, seconds, settle)
     _check_metrics(metrics)
+    if sensitivity:
+        _check_seeds(terrains, sensitivity_seeds)
+        if sensitivity_seeds > seeds:
+            raise ModelError(f"compare: sensitivity_seeds ({sensitivity_seeds}) must not exceed seeds ({seeds})")
     gnd = ground(ground_preset)
     nproc = default_workers() if workers is None else int(workers)
     seed_list = tuple(range(int(seed), int(seed) + int(seeds)))
     tasks, walk_names = _tasks(keys, seed_list, {"seconds": float(seconds), "settle": float(settle),
                                                  "ground_preset": gnd})
-    summaries = _walk_all(named, tasks, walk_names, nproc, progress)
+    share = 0.4 if sensitivity else 1.0
+    summaries = _walk_all(named, tasks, walk_names, nproc, progress, share)
+    paired = {t: random_terrain(s) for t, s in keys.items()}
     by_seed = {m: {t: list(summaries[(m, t)].values()) for t in keys} for m in named}
-    stats, pairs = compare_summaries_by_seed(by_seed, {t: random_terrain(s) for t, s in keys.items()},
-                                             metrics=metrics, level=level)
+    stats, pairs = compare_summaries_by_seed(by_seed, paired, metrics=metrics, level=level)
+    sens = None
+    if sensitivity:
+        common = {"seconds": float(seconds), "settle": float(settle)}
+        sens = _sensitivity(named, keys, seed_list[:int(sensitivity_seeds)], common, gnd, pairs, nproc, progress,
+                            metrics, level, share)
     cells = {(m, t): _cell(m, t, keys[t], seed_list, summaries[(m, t)], metrics, stats[(m, t)])
              for m in named for t in keys}
     if progress is not None:
         progress("done", 1.0)
     return ComparisonResult(machines=named, terrains=keys, seeds=seed_list, seconds=float(seconds), settle=float(settle),
                             ground=gnd.name, metrics=tuple(metrics), level=float(level), cells=cells, pairs=pairs,
-                            summaries=summaries)
+                            summaries=summaries, sensitivity=sens)
+
+
+def _sensitivity(named: Mapping[str, Walker], keys: Mapping[str, str], seeds: tuple[int, ...], common: Mapping[str, Any],
+                 gnd: Ground, pairs: tuple[PairDifference, ...], nproc: int, progress: Progress | None,
+                 metrics: Sequence[str], level: float, done0: float) -> CompareSensitivity:
+    """The pairs at each varied ground (every machine's walks over ``seeds`` in one pool)."""
+    grounds, fields = sensitivity_grounds(gnd)
+    tasks: dict[str, dict[str, Any]] = {}
+    names: dict[str, list[str]] = {}
+    for lab, g in list(grounds.items())[1:]:
+        base, names = _tasks(keys, seeds, {**common, "ground_preset": g})
+        for m, w in named.items():
+            tasks.update({f"{lab}/{m}/{n}": {**t, "walker": w} for n, t in base.items()})
+    done = run_tasks(None, tasks, workers=nproc, progress=progress, label="sensitivity", done0=done0,
+                     share=1.0 - done0)
+    paired = {t: random_terrain(s) for t, s in keys.items()}
+    out: dict[str, tuple[PairDifference, ...]] = {"default": pairs}
+    for lab in list(grounds)[1:]:
+        by_seed = {m: {t: [dict(done[f"{lab}/{m}/{n}"].summary) for n in names[t]] for t in keys} for m in named}
+        out[lab] = compare_summaries_by_seed(by_seed, paired, metrics=metrics, level=level)[1]
+    return CompareSensitivity(fields=fields, grounds={lab: g.name for lab, g in grounds.items()}, seeds=seeds, pairs=out)

@@ -43,7 +43,7 @@ from .rig_replay import choose_leg, replay_load, rig_runs
 from .stats import Comparison, compare_summaries, holds_across, same_sign
 
 __all__ = ["MainJobResult", "Sensitivity", "main_job", "rig_load_from_walk", "sensitivity_range", "ground_variant",
-           "SETTLE_S", "DEFAULT_SEEDS", "DEFAULT_SECONDS", "SENSITIVITY_SEEDS"]
+           "sensitivity_grounds", "SETTLE_S", "DEFAULT_SEEDS", "DEFAULT_SECONDS", "SENSITIVITY_SEEDS"]
 
 SETTLE_S = 1.0
 """The start-up cut (s): every figure of a walk leaves out its first second (the body settles
@@ -249,8 +249,10 @@ def _check_seeds(seeds: int, sensitivity_seeds: int) -> None:
             raise ModelError(f"main job: {name} must be a whole number >= 1, got {v}")
 
 
-def _settings(gnd: Ground) -> tuple[dict[str, Ground], dict[str, tuple[str, float]]]:
-    """The sensitivity check's grounds by label (``default`` first) and the (field, value) each varies."""
+def sensitivity_grounds(gnd: Ground) -> tuple[dict[str, Ground], dict[str, tuple[str, float]]]:
+    """The sensitivity check's grounds by label (``default``: ``gnd`` itself, first; then
+    ``timeconst=0.0005``, ``mu=0.3``, ...: :func:`sensitivity_range`'s ends, those equal to the
+    preset's own value left out) and the (field, value) each varies (``default``: ``("", nan)``)."""
     grounds: dict[str, Ground] = {"default": gnd}
     fields: dict[str, tuple[str, float]] = {"default": ("", float("nan"))}
     for field, values in sensitivity_range(gnd).items():
@@ -267,7 +269,7 @@ def _sensitivity(walker: Walker, rough: str, rkey: str, gnd: Ground, seed: int, 
     """The comparison at the low and high ends of each field of :func:`sensitivity_range`
     (``nseeds`` rough seeds each, all walks shared by the processes at once), the main run
     being the middle setting."""
-    grounds, fields = _settings(gnd)
+    grounds, fields = sensitivity_grounds(gnd)
     seed_list = tuple(range(seed, seed + nseeds))
     tasks: dict[str, dict[str, Any]] = {}
     for lab, g in list(grounds.items())[1:]:
