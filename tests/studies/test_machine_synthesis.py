@@ -148,6 +148,8 @@ def test_figure_keys():
     ({"seconds": 0.5, "settle": 1.0}, "longer than its settling time"),
     ({"method": "de", "objectives": ["cost_of_transport", "torque_rms"]}, "several objectives take nsga2"),
     ({"terrain": "lava:3"}, "lava"),
+    ({"terrain": "flat"}, "no held-out ground"),
+    ({"terrain": "sinusoid:5:200"}, "no random part"),
 ])
 def test_bad_input_is_a_clear_error(mini, kwargs, msg):
     """Each fails before any walk with a one-line ModelError naming what is wrong."""

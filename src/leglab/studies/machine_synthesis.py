@@ -48,7 +48,7 @@ from ..errors import ModelError
 from ..linkage import assemble
 from ..linkage.model import Linkage
 from ..synthesis.search import compromise, non_dominated, sobol
-from ..terrain import parse
+from ..terrain import SEEDED_KINDS, parse, seeded
 from ..walker import Walker
 from ..walker.model import walker as build_walker
 from ..walker.quasistatic import walker_fields
@@ -600,6 +600,10 @@ def machine_synthesis(
     method = _check_method(method, len(objs))
     leg = walker.legs[0].linkage
     parse(terrain, seed=1)  # a bad spec fails before any work
+    if not seeded(terrain):
+        raise ModelError(f"machine synthesis: terrain {terrain!r} has no random part, so every seed is the same ground and "
+                         "there is no held-out ground to judge the chosen design on; give a random terrain "
+                         f"({', '.join(SEEDED_KINDS)}), or use `leglab walk` to compare designs on it")
     pb = _Problem(walker, leg, idx, lo, hi, objs, cons, terrain, tuple(range(1, int(seeds) + 1)), float(seconds),
                   float(settle))
     D = len(idx)
