@@ -15,8 +15,8 @@ from .errors import MissingExtraError
 EXTRAS: dict[str, tuple[str, ...]] = {
     "symbolic": ("sympy", "symengine"),
     "view": ("viser", "plotly"),
-    "urdf": ("yourdfpy", "lxml"),
-    "export": ("ezdxf", "shapely", "lxml", "yourdfpy"),
+    "urdf": ("lxml",),
+    "export": ("ezdxf", "shapely", "lxml"),
     "video": ("imageio_ffmpeg",),
     "dask": ("dask", "distributed"),
     "synth": ("pymoo",),

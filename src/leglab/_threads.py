@@ -11,11 +11,11 @@ A few tens of microseconds to start the threads, so only for batches worth it.
 from __future__ import annotations
 
 import os
+import sys
 import threading
 from collections.abc import Callable
 
 import numpy as np
-from numba.np.ufunc import parallel as numba_parallel
 from numpy.typing import NDArray
 
 from . import _numba  # noqa: F401  (numba's cache folder, before any kernel that runs here is decorated)
@@ -45,7 +45,8 @@ def workers() -> int:
             n = len(os.sched_getaffinity(0))
         except AttributeError:  # pragma: no cover - not Linux
             n = os.cpu_count() or 1
-    if getattr(numba_parallel, "_is_initialized", False):
+    numba_parallel = sys.modules.get("numba.np.ufunc.parallel")  # numba's pool runs only if numba was imported
+    if numba_parallel is not None and getattr(numba_parallel, "_is_initialized", False):
         n = min(n, numba_parallel.get_num_threads())
     return max(1, n)
 

@@ -1,5 +1,6 @@
 """URDF in and out: round trips, peers (yourdfpy, Pinocchio) and a URDF no one here wrote."""
 
+import sys
 from dataclasses import fields
 from pathlib import Path
 
@@ -438,3 +439,94 @@ def test_a_urdf_in_neither_utf8_nor_utf16_is_refused_naming_the_byte(tmp_path):
     f.write_bytes(_one().replace('name="b"', 'name="b\xe9"').encode("latin-1"))
     with pytest.raises(ModelError, match=r"r.urdf: not a readable URDF \(not UTF-8 text: byte \d+ is b'\\xe9'\)"):
         load_urdf(f)
+
+
+# -- leglab's own URDF elements (leglab._urdf) against yourdfpy's reading of the same text ----------
+
+_ODD = """<robot name="odd">
+  <link name="a"><inertial><mass value="2.5"/><inertia ixx="0.1" iyy="0.2" izz="0.3" ixy="0.01"/></inertial></link>
+  <link name="b"><inertial><origin xyz="0.1 0 0"/><mass/></inertial></link>
+  <link name="c"/><link name="d"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin rpy="0.3 1.5707963267948966 -2"/>
+    <axis xyz="0 1 1"/><limit lower="-1" upper="2.5" effort="3" velocity="4"/><dynamics damping="0.2"/></joint>
+  <joint name="j2" type="continuous"><parent link="b"/><child link="c"/><origin xyz="1 2 3"/></joint>
+  <joint name="j3" type="prismatic"><parent link="c"/><child link="d"/><limit upper="0.5" effort="1" velocity="1"/>
+    <mimic joint="j2"/></joint>
+</robot>"""
+
+
+def _yourdfpy_robot(text: str):
+    import yourdfpy
+
+    return yourdfpy.URDF.load(__import__("io").BytesIO(text.encode()), build_scene_graph=False, load_meshes=False).robot
+
+
+def _close_or_none(a, b) -> bool:
+    if a is None or b is None:
+        return a is None and b is None
+    return bool(np.allclose(np.asarray(a, float), np.asarray(b, float), rtol=0, atol=1e-15))
+
+
+@pytest.mark.parametrize("source", ["odd", "robot.urdf", "puma560"])
+def test_the_urdf_elements_are_what_yourdfpy_reads(source):
+    """Every field the chain reader uses, element by element, as yourdfpy reads the same text
+    (a URDF with missing origins, rpy at gimbal lock, a mimic joint, partial limits and dynamics;
+    the shipped example; leglab's own export)."""
+    from lxml import etree
+
+    from leglab._urdf import parse_robot
+
+    text = {"odd": _ODD, "robot.urdf": (Path(__file__).parents[2] / "examples" / "robot.urdf").read_text(),
+            "puma560": to_urdf(leglab.load("puma560"))}[source]
+    ours = parse_robot(etree.fromstring(text.encode()), "t")
+    theirs = _yourdfpy_robot(text)
+    assert [lk.name for lk in ours.links] == [lk.name for lk in theirs.links]
+    for a, b in zip(ours.links, theirs.links, strict=True):
+        assert (a.inertial is None) == (b.inertial is None)
+        if a.inertial is not None:
+            assert _close_or_none(a.inertial.origin, b.inertial.origin) and _close_or_none(a.inertial.inertia, b.inertial.inertia)
+            assert _close_or_none(a.inertial.mass, b.inertial.mass)
+    assert [j.name for j in ours.joints] == [j.name for j in theirs.joints]
+    for a, b in zip(ours.joints, theirs.joints, strict=True):
+        assert (a.type, a.parent, a.child) == (b.type, b.parent, b.child)
+        assert _close_or_none(a.origin, b.origin), a.name
+        assert a.axis is None or _close_or_none(a.axis, b.axis)  # yourdfpy fills in x; the chain reader does too
+        for mine, its, names in ((a.limit, b.limit, ("lower", "upper")), (a.dynamics, b.dynamics, ("damping", "friction"))):
+            assert (mine is None) == (its is None)
+            for f in names if mine is not None else ():
+                v, w = getattr(mine, f), getattr(its, f)
+                assert (v is None and w is None) or float(v) == float(w), (a.name, f)
+        assert (a.mimic is None) == (b.mimic is None) and (a.mimic is None or a.mimic.joint == b.mimic.joint)
+
+
+def test_origins_round_trip_through_rpy_text_even_at_gimbal_lock():
+    from leglab._urdf import origin_attrib
+    from leglab.spatial import rotation_rpy
+
+    rng = np.random.default_rng(7)
+    angles = [*rng.uniform(-3, 3, (20, 3)), (0.3, np.pi / 2, -2.0), (1.0, -np.pi / 2, 0.5), (0.0, 0.0, np.pi)]
+    for r, p, y in angles:
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = rotation_rpy(r, p, y), rng.normal(size=3)
+        a = origin_attrib(T)
+        back = rotation_rpy(*[float(v) for v in a["rpy"].split()])
+        assert np.abs(back - T[:3, :3]).max() < 1e-15 * 8 and [float(v) for v in a["xyz"].split()] == list(T[:3, 3])
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ('<robot name="r"><link name="a"/><joint name="j" type="fixed"><child link="a"/></joint></robot>', "no <parent"),
+    ('<robot name="r"><link name="a"/><link name="b"/><joint name="j" type="fixed"><parent link="a"/><child link="b"/>'
+     '<origin xyz="1 2"/></joint></robot>', "needs 3 numbers"),
+    ('<robot name="r"><link name="a"><inertial><mass value="heavy"/></inertial></link></robot>', "is not a number"),
+])
+def test_malformed_elements_are_one_line_errors(text, message):
+    with pytest.raises(ModelError, match=message):
+        from_urdf(text)
+
+
+def test_writing_and_reading_urdf_loads_neither_yourdfpy_nor_trimesh(tmp_path):
+    code = ("import sys, leglab; from leglab.export.urdf import write_urdf; "
+            f"p = write_urdf(leglab.load('puma560'), {str(tmp_path / 'p.urdf')!r}); leglab.load(str(p)); "
+            "print(sorted(m for m in ('yourdfpy', 'trimesh', 'scipy') if m in sys.modules))")
+    out = __import__("subprocess").run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"

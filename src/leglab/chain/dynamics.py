@@ -34,7 +34,6 @@ from numpy.typing import ArrayLike
 from .._threads import readonly, run_parts
 from .._types import Array
 from ..errors import ConvergenceError, ModelError
-from . import _dyn_kernel
 from .kinematics import PARALLEL_FROM, Frame, Vec, _axes, _cross, _sub, _tool, _walk, check_q, kernel_args, threads_for
 from .model import SerialChain
 
@@ -106,6 +105,8 @@ def _inertial(model: SerialChain) -> tuple[Any, ...]:
 
 def _rnea(model: SerialChain, q: Array, qd: Array, qdd: Array, g_world: Array, tip: Array | None) -> Array:
     """Recursive Newton-Euler (compiled kernel; tip wrenches added as ``J^T w``), no friction."""
+    from . import _dyn_kernel  # numba: loaded where a kernel runs, not with the module
+
     shape = np.broadcast_shapes(q.shape, qd.shape, qdd.shape)
     # read-only C-contiguous (broadcast views are read-only): one kernel signature
     Q, QD, QDD = (readonly(np.broadcast_to(x, shape).reshape(-1, model.n)) for x in (q, qd, qdd))
@@ -245,6 +246,8 @@ def mass_matrix(model: SerialChain, q: ArrayLike) -> Array:
     diagonal; its oracle :func:`mass_matrix_numpy` sums
     ``m_i Jv_i^T Jv_i + Jw_i^T (R_i I_i R_i^T) Jw_i`` over the COM Jacobians of every link.
     """
+    from . import _dyn_kernel  # numba: loaded where a kernel runs, not with the module
+
     _need_inertia(model)
     q = check_q(model, q)
     Q = readonly(q.reshape(-1, model.n))  # read-only like _rnea's: frames is compiled once for both

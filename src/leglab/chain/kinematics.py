@@ -16,7 +16,6 @@ from numpy.typing import ArrayLike, NDArray
 from .._threads import run_parts, workers
 from .._types import Array
 from ..errors import ModelError
-from . import _kin_kernel
 from .model import Convention, SerialChain
 
 __all__ = [
@@ -246,6 +245,8 @@ def threads_for(B: int, threads: int | None = None) -> int:
 
 def _kernel(model: SerialChain, q: Array, want_T: bool, want_J: bool) -> tuple[Array, Array]:
     """Tool poses (B..., 4, 4) and Jacobians (B..., 6, n) from the compiled kernel."""
+    from . import _kin_kernel  # numba: loaded where a kernel runs, not with the module
+
     shape = q.shape[:-1]
     Q = kernel_input(q.reshape(-1, model.n))
     B = Q.shape[0]

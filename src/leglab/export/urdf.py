@@ -1,4 +1,4 @@
-"""Writing URDF for serial chains (on ``yourdfpy``).
+"""Writing URDF for serial chains (the XML by ``lxml``, through :mod:`leglab._urdf`).
 
 :func:`to_urdf` and :func:`write_urdf`: any leglab chain, DH or general, becomes one
 URDF link per body and one joint per leglab joint. The chain is first written in the
@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from .._types import Array
-from .._urdf import NO_LIMIT_RAD, yourdfpy
+from .._urdf import NO_LIMIT_RAD, etree, numbers_text, origin_attrib
 from ..chain.model import MAX_LENGTH, SerialChain, to_general
 from ..errors import ModelError
 from ..safefile import atomic_write, check_file_target
@@ -52,7 +52,7 @@ def to_urdf(model: SerialChain, *, name: str | None = None) -> str:
     >>> text.count("<joint "), text.count("<link ")
     (7, 8)
     """
-    y = yourdfpy()
+    et = etree()
     g = to_general(model)
     assert g.placement is not None
     n = g.n
@@ -70,16 +70,16 @@ def to_urdf(model: SerialChain, *, name: str | None = None) -> str:
     while tool_joint in taken:
         tool_joint += "_"
     origins = [g.base @ g.placement[0], *g.placement[1:]]
-    visuals = _visuals(y, g, origins, tool_is_last)
-    out_links = [y.Link(name=links[0], visuals=[visuals[0]])]
-    out_joints = []
+    visuals = _visuals(g, origins, tool_is_last)
+    robot = et.Element("robot", name=name or model.name)
+    for mat, rgba in (_LINK_COLOUR, _TOOL_COLOUR):
+        et.SubElement(et.SubElement(robot, "material", name=mat), "color", rgba=numbers_text(rgba))
+    _link(et, robot, links[0], None, visuals[0])
     for i in range(n):
         R = g.tool[:3, :3] if tool_is_last and i == n - 1 else np.eye(3)  # the link's frame in leglab's
-        I = _clean(R.T @ g.inertia[i] @ R)
         com = np.eye(4)
         com[:3, 3] = _clean(R.T @ g.com[i])
-        inertial = y.Inertial(origin=com, mass=float(g.mass[i]), inertia=I)
-        out_links.append(y.Link(name=links[i + 1], inertial=inertial, visuals=[visuals[i + 1]]))
+        _link(et, robot, links[i + 1], (com, float(g.mass[i]), _clean(R.T @ g.inertia[i] @ R)), visuals[i + 1])
         origin = origins[i]
         if tool_is_last and i == n - 1:
             origin = origin @ g.tool
@@ -90,23 +90,17 @@ def to_urdf(model: SerialChain, *, name: str | None = None) -> str:
         else:
             kind = "revolute" if np.isfinite(lo) or np.isfinite(hi) else "continuous"
             lo, hi = max(lo, -NO_LIMIT_RAD), min(hi, NO_LIMIT_RAD)  # one side unlimited
-        limit = y.Limit(effort=0.0, velocity=0.0, lower=lo, upper=hi) if kind != "continuous" else None
-        dyn = None
+        j = _joint(et, robot, joints[i], kind, links[i], links[i + 1], _placement(origin))
+        et.SubElement(j, "axis", xyz=numbers_text(R.T @ np.array([0.0, 0.0, 1.0])))
+        if kind != "continuous":
+            et.SubElement(j, "limit", effort="0.0", velocity="0.0", lower=numbers_text(lo), upper=numbers_text(hi))
         if g.viscous[i] or g.coulomb[i]:
-            dyn = y.Dynamics(damping=float(g.viscous[i]), friction=float(g.coulomb[i]))
-        out_joints.append(y.Joint(name=joints[i], type=kind, parent=links[i], child=links[i + 1],
-                                  origin=_placement(origin), axis=R.T @ np.array([0.0, 0.0, 1.0]),
-                                  limit=limit, dynamics=dyn))
+            et.SubElement(j, "dynamics", damping=numbers_text(g.viscous[i]), friction=numbers_text(g.coulomb[i]))
     if not tool_is_last:
-        out_links.append(y.Link(name=tool_link, visuals=[visuals[n + 1]]))
-        out_joints.append(y.Joint(name=tool_joint, type="fixed", parent=links[n], child=tool_link,
-                                  origin=_placement(g.tool)))
-    materials = [y.Material(name=c, color=y.Color(rgba=np.array(rgba))) for c, rgba in (_LINK_COLOUR, _TOOL_COLOUR)]
-    robot = y.Robot(name=name or model.name, links=out_links, joints=out_joints, materials=materials)
-    urdf = y.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
-    from lxml import etree  # yourdfpy's own XML library
-
-    text = str(etree.tostring(urdf.write_xml(), xml_declaration=True, pretty_print=True, encoding="utf-8").decode())
+        _link(et, robot, tool_link, None, visuals[n + 1])
+        _joint(et, robot, tool_joint, "fixed", links[n], tool_link, _placement(g.tool))
+    et.indent(robot, space="  ")
+    text = str(et.tostring(robot, xml_declaration=True, pretty_print=True, encoding="utf-8").decode())
     _read_back(model, g, text)
     return text
 
@@ -114,16 +108,47 @@ def to_urdf(model: SerialChain, *, name: str | None = None) -> str:
 _LINK_COLOUR = ("leglab_link", (0.55, 0.6, 0.68, 1.0))  # name, RGBA of the links' visuals
 _TOOL_COLOUR = ("leglab_tool", (0.9, 0.45, 0.1, 1.0))  # the tool marker's
 
+_Visual = tuple[Array | None, str, dict[str, str], str]  # origin (4, 4) or None, shape, its attributes, material
 
-def _visuals(y: Any, g: SerialChain, origins: list[Array], tool_is_last: bool) -> list[Any]:
+
+def _link(et: Any, robot: Any, name: str, inertial: tuple[Array, float, Array] | None, visual: _Visual) -> None:
+    """A ``<link>`` with its ``<inertial>`` (origin (4, 4), mass, inertia (3, 3) about the COM)
+    and its ``<visual>``."""
+    link = et.SubElement(robot, "link", name=name)
+    if inertial is not None:
+        origin, mass, I = inertial
+        el = et.SubElement(link, "inertial")
+        et.SubElement(el, "origin", **origin_attrib(origin))
+        et.SubElement(el, "mass", value=numbers_text(mass))
+        et.SubElement(el, "inertia", **{k: numbers_text(I[a, b]) for k, (a, b) in
+                                        (("ixx", (0, 0)), ("ixy", (0, 1)), ("ixz", (0, 2)), ("iyy", (1, 1)), ("iyz", (1, 2)),
+                                         ("izz", (2, 2)))})
+    at, shape, attrib, material = visual
+    v = et.SubElement(link, "visual")
+    if at is not None:
+        et.SubElement(v, "origin", **origin_attrib(at))
+    et.SubElement(et.SubElement(v, "geometry"), shape, **attrib)
+    et.SubElement(v, "material", name=material)
+
+
+def _joint(et: Any, robot: Any, name: str, kind: str, parent: str, child: str, origin: Array) -> Any:
+    """A ``<joint>`` with its ``<origin>``, parent and child (its axis and limits added by the caller)."""
+    j = et.SubElement(robot, "joint", name=name, type=kind)
+    et.SubElement(j, "origin", **origin_attrib(origin))
+    et.SubElement(j, "parent", link=parent)
+    et.SubElement(j, "child", link=child)
+    return j
+
+
+def _visuals(g: SerialChain, origins: list[Array], tool_is_last: bool) -> list[_Visual]:
     """The links' visuals (see the module notes): one per link of the general chain ``g``, the
     base first, then the tool link's marker; ``origins``: the joints' origins (4, 4) in their
     parent links' frames. (The last link's frame is turned by the tool's rotation when the tool
     is that link, but then its segment has no length: a sphere, whatever its axes.)"""
     ends = [o[:3, 3] for o in origins] + [np.zeros(3) if tool_is_last else g.tool[:3, 3]]
     radius = _visual_radius(ends)
-    marker = y.Visual(geometry=y.Geometry(sphere=y.Sphere(radius=0.6 * radius)), material=y.Material(name=_TOOL_COLOUR[0]))
-    return [_link_visual(y, e, radius) for e in ends] + [marker]
+    marker: _Visual = (None, "sphere", {"radius": numbers_text(0.6 * radius)}, _TOOL_COLOUR[0])
+    return [_link_visual(e, radius) for e in ends] + [marker]
 
 
 def _visual_radius(ends: list[Array]) -> float:
@@ -133,18 +158,16 @@ def _visual_radius(ends: list[Array]) -> float:
     return float(f"{reach / 30.0:.3g}") if reach > 0 else 0.01  # three digits: a readable file
 
 
-def _link_visual(y: Any, end: Array, radius: float) -> Any:
+def _link_visual(end: Array, radius: float) -> _Visual:
     """A link's visual in its own frame: a cylinder of ``radius`` from the frame's origin to
     ``end`` (3,), or a sphere of ``radius`` at the origin when ``end`` is nearer than ``radius``."""
-    material = y.Material(name=_LINK_COLOUR[0])
     length = float(np.linalg.norm(end))
     if length < radius:
-        return y.Visual(geometry=y.Geometry(sphere=y.Sphere(radius=radius)), material=material)
+        return None, "sphere", {"radius": numbers_text(radius)}, _LINK_COLOUR[0]
     origin = np.eye(4)
     origin[:3, :3] = _z_onto(np.asarray(end, float) / length)
     origin[:3, 3] = _clean(0.5 * np.asarray(end, float))
-    return y.Visual(origin=origin, geometry=y.Geometry(cylinder=y.Cylinder(radius=radius, length=length)),
-                    material=material)
+    return origin, "cylinder", {"radius": numbers_text(radius), "length": numbers_text(length)}, _LINK_COLOUR[0]
 
 
 def _z_onto(d: Array) -> Array:
@@ -162,7 +185,8 @@ def _read_back(model: SerialChain, g: SerialChain, text: str) -> None:
     """The written text read by leglab's own reader must be the same chain: the same joints,
     limits and names, and the same tool pose and mass matrix at a few configurations (to 1e-12
     of their scale), or nothing is reported written."""
-    from ..chain import forward_kinematics, mass_matrix
+    from ..chain.dynamics import mass_matrix_numpy as mass_matrix  # four poses: NumPy, not numba's start-up
+    from ..chain.kinematics import forward_kinematics_numpy as forward_kinematics
     from ..io.urdf import from_urdf
 
     back = from_urdf(text)

@@ -81,7 +81,7 @@ _URDF = re.compile(r"(?P<path>.+\.urdf)(?::(?P<root>[^:]*)(?::(?P<tip>[^:]*))?)?
 def _urdf(spec: str) -> Any:
     """``robot.urdf`` or ``robot.urdf:ROOT:TIP`` (either may be left empty): the chain from the
     root link to the tip link (see :func:`leglab.io.urdf.load_urdf`)."""
-    from .urdf import load_urdf  # yourdfpy and lxml load only for a URDF
+    from .urdf import load_urdf  # lxml loads only for a URDF
 
     m = _URDF.fullmatch(spec)
     if m is None:

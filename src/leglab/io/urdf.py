@@ -1,4 +1,5 @@
-"""Reading URDF: the serial chain of joints from a root link down to a tip link (on ``yourdfpy``).
+"""Reading URDF: the serial chain of joints from a root link down to a tip link (the elements read
+by :mod:`leglab._urdf`, on ``lxml``).
 
 Fixed joints on the way fold into the next joint's placement (and, after the last moving
 joint, into the tool); each joint's axis is turned onto the local z of its placement
@@ -23,10 +24,8 @@ inverse (a chain written there reads back here with the same arrays).
 from __future__ import annotations
 
 import codecs
-import io
 import os
 import re
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from .._types import Array
-from .._urdf import NO_LIMIT_RAD, yourdfpy
+from .._urdf import NO_LIMIT_RAD, etree, parse_robot
 from ..chain.model import MAX_LENGTH, SerialChain, serial_chain
 from ..errors import ModelError
 
@@ -83,14 +82,9 @@ def load_urdf(path: str | os.PathLike[str], *, root: str | None = None, tip: str
 
 
 def _parse(source: str | os.PathLike[str]) -> tuple[Any, str]:
-    """The ``yourdfpy`` robot of a URDF path or text, and the label errors name it by."""
-    y = yourdfpy()
+    """The robot (:class:`leglab._urdf.Robot`) of a URDF path or text, and the label errors name it by."""
     text, label = _read_text(source)
-    _check_xml(text, label)
-    u = _load_quietly(y, text, label)
-    if u.robot is None:
-        raise ModelError(f"{label}: not a readable URDF (no <robot> element)")
-    return u.robot, label
+    return parse_robot(_check_xml(text, label), label), label
 
 
 def _read_text(source: str | os.PathLike[str]) -> tuple[str, str]:
@@ -128,18 +122,18 @@ def _without_declaration(text: str) -> str:
     return re.sub(r"^\s*<\?xml[^>]*\?>", "", text, count=1)
 
 
-def _check_xml(text: str, label: str) -> None:
-    """Strict XML (yourdfpy's reader forgives some breakage): no DOCTYPE, no entities, no
-    network; a named ``<robot>`` of at most :data:`MAX_LINKS` links, link and joint names unique."""
-    from lxml import etree
+def _check_xml(text: str, label: str) -> Any:
+    """The ``<robot>`` element of strict XML: no DOCTYPE, no entities, no network; a named
+    ``<robot>`` of at most :data:`MAX_LINKS` links, link and joint names unique."""
+    et = etree()
 
     if "<!DOCTYPE" in text or "<!ENTITY" in text:  # no entity expansion, no external files
         raise ModelError(f"{label}: a URDF with a DOCTYPE or ENTITY declaration is not read")
     if (count := len(re.findall(r"<link[\s/>]", text))) > MAX_LINKS:  # before a tree is built (1e5 links: ~0.5 GB)
         raise ModelError(f"{label}: {count:,} links; leglab reads URDFs of at most {MAX_LINKS:,} links")
     try:
-        root = etree.fromstring(text.encode("utf-8"), etree.XMLParser(resolve_entities=False, no_network=True))
-    except etree.XMLSyntaxError as exc:
+        root = et.fromstring(text.encode("utf-8"), et.XMLParser(resolve_entities=False, no_network=True))
+    except et.XMLSyntaxError as exc:
         msg = " ".join(str(exc).split())[:200]
         raise ModelError(f"{label}: not a readable URDF (malformed XML: {msg})") from None
     if root.tag != "robot":
@@ -148,6 +142,7 @@ def _check_xml(text: str, label: str) -> None:
         raise ModelError(f'{label}: the <robot> element has no name; URDF requires one (<robot name="...">)')
     _check_names(root.findall("link"), "link", label)
     _check_names(root.findall("joint"), "joint", label)
+    return root
 
 
 def _check_names(elements: list[Any], kind: str, label: str) -> None:
@@ -160,28 +155,6 @@ def _check_names(elements: list[Any], kind: str, label: str) -> None:
         if n in seen:
             raise ModelError(f"{label}: {kind} {n!r} is defined twice; each {kind} needs its own name")
         seen.add(n)
-
-
-def _load_quietly(y: Any, text: str, label: str) -> Any:
-    """``yourdfpy.URDF.load`` of the text, its own validation chatter silenced (leglab checks
-    what it needs): its log, and the RuntimeWarnings of trimesh's transforms on a non-finite
-    origin (refused below, naming the joint or link); any failure of it as one line."""
-    import logging
-
-    try:
-        log = logging.getLogger("yourdfpy")
-        level = log.level
-        log.setLevel(logging.CRITICAL)
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                return y.URDF.load(io.BytesIO(text.encode("utf-8")), build_scene_graph=False, load_meshes=False,
-                                   build_collision_scene_graph=False, load_collision_meshes=False)
-        finally:
-            log.setLevel(level)
-    except Exception as exc:  # lxml's XMLSyntaxError, yourdfpy's ValueError/AttributeError
-        msg = " ".join(str(exc).split())[:200]
-        raise ModelError(f"{label}: not a readable URDF ({type(exc).__name__}: {msg})") from None
 
 
 # --- the tree and the chain through it ----------------------------------------------------
