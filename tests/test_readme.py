@@ -68,6 +68,9 @@ SHORT: list[tuple[str, str]] = [
     ("my_beest.yaml --seconds 2", "my_beest.yaml --seconds 0.5"),
     ("compare strandbeest mini_beest --terrain flat --terrain iso8608:C --seeds 4 --seconds 4",
      "compare mini_beest examples/my_beest.yaml --terrain flat --terrain iso8608:C --seeds 2 --seconds 1.2 --settle 0.2"),
+    ("compare strandbeest klann_walker trotbot_walker strider_walker --sensitivity --yes",
+     "compare mini_beest examples/my_beest.yaml --terrain flat --seeds 2 --seconds 1.2 --settle 0.2 --sensitivity "
+     "--sensitivity-seeds 2"),
     ("--cycles 10", "--cycles 1"),
     ("animate jansen -o leg.mp4", "animate jansen -o leg.mp4 --frames 8"),
     ("-o puma.gif", "-o puma.gif --frames 4"),

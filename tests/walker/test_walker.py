@@ -606,3 +606,18 @@ def test_a_body_beyond_physical_ranges_is_refused():
         walker("w", [Leg("L", j)], Chassis(mass=0.15, size=(0.1, 0.1, 0.1), inertia=huge))
     with pytest.raises(ModelError, match="body.mass over"):
         walker("w", [Leg("L", j)], Chassis(mass=1e30, size=(0.1, 0.1, 0.1)))
+
+
+def test_joint_damping_is_set_on_every_hinge_and_its_work_is_booked(mini):
+    """``joint_damping`` (N m s/rad) on the legs' hinges: MuJoCo's dof damping there (MuJoCo 4
+    gives joints a damping polynomial, the linear coefficient first), and the energy it takes
+    appears in the balance as the passive work, which still closes."""
+    from leglab.walker.build import build
+
+    b = build(mini, joint_damping=2e-4)
+    hinges = [j for j in range(b.model.njnt) if b.model.jnt_type[j] == 3]  # mjJNT_HINGE
+    assert np.all(b.model.dof_damping[b.model.jnt_dofadr[hinges]] == 2e-4)
+    r = simulate(mini, seconds=1.0, settle=0.2, joint_damping=2e-4)
+    e = r.summary["energy"]
+    assert e["joint_damping_J"] > 1e-6 * e["mechanical_work_J"]
+    assert abs(e["mechanical_residual_J"]) <= 1e-3 * e["mechanical_work_J"]

@@ -303,7 +303,11 @@ def _tune_joints(spec: Any, dt: float, joint_damping: float) -> None:
     if joint_damping > 0:
         for j in spec.joints:
             if j.type == _J.mjJNT_HINGE:
-                j.damping = joint_damping
+                # MuJoCo 4 gives each joint a damping polynomial (the linear coefficient first,
+                # dof_damping); earlier versions one number
+                poly = np.atleast_1d(np.asarray(j.damping, float)).copy()
+                poly[0] = joint_damping
+                j.damping = poly if np.ndim(j.damping) else joint_damping
 
 
 def _add_feet(spec: Any, feet: list[tuple[str, str, Array]], w: Walker, g: Ground) -> None:
