@@ -150,6 +150,9 @@ def test_fig4_compares_the_torque_and_draws_the_force_input(jansen):
         heights = sorted(round(p.get_height(), 9) for p in bars.patches)
         expected = sorted(round(1000 * r.summary[k], 9) for r in (flat, rough) for k in ("torque_peak_Nm", "torque_rms_Nm"))
         np.testing.assert_allclose(heights, expected, rtol=1e-6)
+        fig.canvas.draw()  # the legend hides no bar's value label
+        box = bars.get_legend().get_window_extent()
+        assert len(bars.texts) == 4 and not any(box.overlaps(t.get_window_extent()) for t in bars.texts)
     finally:
         F.plt.close(fig)
 

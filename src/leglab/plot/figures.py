@@ -438,8 +438,9 @@ def _torque_bars(ax: Any, results: list[Any], labels: list[str]) -> None:
     ax.set_xticks(x, labels=labels, fontsize=8)
     ax.set_ylabel("N·mm")
     ax.set_title("peak and RMS of the crank torque", fontsize=9)
-    ax.legend(fontsize=8, loc="upper left")
-    ax.margins(y=0.18)
+    ax.legend(fontsize=8, loc="upper left", ncol=2)
+    top = float(np.nanmax(stats)) if np.isfinite(stats).any() else 0.0
+    ax.set_ylim(0.0, 1.4 * top if top > 0 else 1.0)  # headroom: the legend above the tallest bar's label
     ax.grid(True, axis="y", alpha=0.3)
 
 
