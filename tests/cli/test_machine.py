@@ -148,3 +148,17 @@ def test_walk_out_writes_its_folder_for_one_walk_and_for_seeds(capsys, tmp_path)
     assert "torque peak: " in text and "± " in text and "(mean ± 95 % interval over 2 seeds" in text
     s = json.loads((many / "summary.json").read_text())
     assert set(s) == {"seed1", "seed2"} and (many / "seeds.png").exists() and (many / "walk_seed2.csv").exists()
+
+
+def test_walks_that_did_not_end_ok_are_one_warning_line_per_status(capsys):
+    """Nine tipping walks are one line (how many, which, the first's detail), not nine; a single
+    one keeps its own line; ok walks say nothing."""
+    from leglab.cli.machine import _warn_walks
+
+    walks = {"flat": {"status": "tipping", "status_detail": "margin -49 mm at 1.9 s"}}
+    walks |= {f"iso8608-C-seed{k}": {"status": "tipping", "status_detail": f"margin -6{k} mm"} for k in range(1, 9)}
+    walks |= {"extra": {"status": "ok", "status_detail": ""}, "last": {"status": "stalled", "status_detail": "at 2 s"}}
+    _warn_walks(walks, "details in summary.json")
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert lines == ["warning: 9 of 11 walks tipping (flat, iso8608-C-seed1, iso8608-C-seed2, ... iso8608-C-seed8); "
+                     "flat: margin -49 mm at 1.9 s; details in summary.json", "warning: last: stalled: at 2 s"]

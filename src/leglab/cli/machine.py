@@ -149,9 +149,7 @@ def _print_analyze(job: Any, w: Any, rough: str, seconds: float, rpm: float) -> 
 
     for k, need in motor_requirements(job).items():  # what the motor must give, from every step
         out.print(f"motor on {k}: {need}")
-    for k, wr in walks.items():
-        if wr.summary["status"] != "ok":
-            err.print(f"warning: {k}: {wr.summary['status']}: {wr.summary['status_detail']}")
+    _warn_walks({k: wr.summary for k, wr in walks.items()}, "every walk's status and detail in summary.json")
 
 
 @app.command()
@@ -345,9 +343,24 @@ def walk(
     out.print(_walk_table(f"{w.name} on {results[0].terrain} ({results[0].motor}, ground {results[0].ground})", rows))
     if seeds > 1:
         _print_intervals([r.summary for r in results])
-    for k, r in enumerate(results):
-        if r.summary["status"] != "ok":
-            err.print(f"warning: run {k + 1}: {r.summary['status']}: {r.summary['status_detail']}")
+    _warn_walks({f"run {k + 1}": r.summary for k, r in enumerate(results)}, "each run's status and detail with --json")
+
+
+def _warn_walks(summaries: dict[str, Any], where: str) -> None:
+    """One warning line per status some walks ended in (not ``ok``): the walk and its detail,
+    or, for several, how many, which, the first's detail and ``where`` the rest are."""
+    by: dict[str, list[str]] = {}
+    for k, s in summaries.items():
+        if s["status"] != "ok":
+            by.setdefault(str(s["status"]), []).append(k)
+    for status, names in by.items():
+        first = summaries[names[0]]["status_detail"]
+        if len(names) == 1:
+            err.print(f"warning: {names[0]}: {status}: {first}", markup=False, highlight=False, soft_wrap=True)
+            continue
+        which = ", ".join(names) if len(names) <= 4 else f"{', '.join(names[:3])}, ... {names[-1]}"
+        err.print(f"warning: {len(names)} of {len(summaries)} walks {status} ({which}); {names[0]}: {first}; {where}",
+                  markup=False, highlight=False, soft_wrap=True)
 
 
 def _print_intervals(summaries: list[Any]) -> None:
