@@ -75,6 +75,14 @@ def test_compare_with_the_sensitivity_check(capsys, tmp_path, monkeypatch):
     assert next(p for p in s["pairs"] if p["metric"] == "torque_rms_Nm")["holds_across_range"] is True
 
 
+def test_sensitivity_seeds_without_the_check_is_a_warning(capsys, tmp_path, monkeypatch):
+    monkeypatch.setattr("leglab.studies.compare.default_workers", lambda: 1)
+    light, heavy = _machine(tmp_path, "light", 0.15), _machine(tmp_path, "heavy", 0.6)
+    code, _, err = run(capsys, "compare", light, heavy, "--terrain", "flat", "--seconds", "0.6", "--settle", "0.2",
+                       "--sensitivity-seeds", "2", "--out", str(tmp_path / "rep"))
+    assert code == 0 and "warning: --sensitivity-seeds does nothing without --sensitivity" in err
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["mini_beest", "no_such_walker"], "not a file and not a built-in model"),
     (["mini_beest"], "give at least two machines"),

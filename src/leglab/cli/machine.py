@@ -20,6 +20,7 @@ from ._common import (
     err,
     out,
     unit_parser,
+    warn,
 )
 from ._progress import Reporter
 
@@ -479,8 +480,9 @@ def compare(
     sensitivity: Annotated[bool, typer.Option(
         "--sensitivity", help="Also compare at each end of the ground's contact stiffness (2 and 50 time steps) and "
                               "friction (0.3, 0.6): does each verdict hold across that range?")] = False,
-    sensitivity_seeds: Annotated[int, typer.Option(
-        "--sensitivity-seeds", help="Seeds per random terrain at each varied setting (>= 2, at most --seeds).")] = 4,
+    sensitivity_seeds: Annotated[int | None, typer.Option(
+        "--sensitivity-seeds", help="Seeds per random terrain at each varied setting (>= 2, at most --seeds; "
+                                    "default 4).")] = None,
     yes: Annotated[bool, typer.Option("--yes", help="Run walks estimated to take over an hour.")] = False,
     json_out: JsonOpt = False,
 ) -> None:
@@ -494,17 +496,21 @@ def compare(
     from ..report import write_comparison_report
     from ..safefile import check_folder_target
     from ..studies.compare import compare_machines
+    from ..studies.main_job import SENSITIVITY_SEEDS
 
     fmt = _figure_format(figures)
     machines = _compare_labels(list(models), [_walker(load(m), "compare") for m in models])
     target = out_dir or f"out/compare_{'_'.join(w.name for w in machines.values())}"[:120]
     check_folder_target(target, parents=out_dir is None)  # refuse a user's folder before any work
     terrains = list(terrain) if terrain else ["flat", "iso8608:C"]
-    _check_compare_cost(machines, terrains, seeds, seconds, yes, sensitivity_seeds if sensitivity else None)
+    if sensitivity_seeds is not None and not sensitivity:
+        warn("--sensitivity-seeds does nothing without --sensitivity")
+    sens_seeds = SENSITIVITY_SEEDS if sensitivity_seeds is None else sensitivity_seeds
+    _check_compare_cost(machines, terrains, seeds, seconds, yes, sens_seeds if sensitivity else None)
     gnd = _ground(ground_preset)
     with Reporter(err, "comparing: walking") as bar:
         result = compare_machines(machines, terrains, seeds=seeds, seed=seed, seconds=seconds, settle=settle,
-                                  ground_preset=gnd, sensitivity=sensitivity, sensitivity_seeds=sensitivity_seeds,
+                                  ground_preset=gnd, sensitivity=sensitivity, sensitivity_seeds=sens_seeds,
                                   progress=lambda what, done: bar(what, 0.95 * done))
         bar.stage("writing the report", 0.95)
         folder = write_comparison_report(result, target, parents=out_dir is None, fmt=fmt)
