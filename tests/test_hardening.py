@@ -202,8 +202,16 @@ def _serve(port_box, reply: bytes, seconds: float) -> None:
 
 
 @pytest.mark.parametrize("reply, seconds", [(b"\xff" * 64 + b"garbage" * 100, 10.0), (b"", 25.0)])
-def test_a_dask_address_that_answers_garbage_or_nothing_is_one_line_in_bounded_time(capsys, tmp_path, reply, seconds):
+def test_a_dask_address_that_answers_garbage_or_nothing_is_one_line_in_bounded_time(capsys, tmp_path, monkeypatch, reply,
+                                                                                    seconds):
+    """The waits shortened (10 s and 15 s by default) so that the bound is tested in seconds: a
+    peer that never answers is given up at the bound, not when it hangs up (25 s)."""
     import threading
+
+    import leglab.sweep
+
+    monkeypatch.setattr(leglab.sweep, "CONNECT_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(leglab.sweep, "CONNECT_WAIT_S", 3.0)
 
     port: list[int] = []
     server = threading.Thread(target=_serve, args=(port, reply, seconds), daemon=True)
@@ -213,7 +221,7 @@ def test_a_dask_address_that_answers_garbage_or_nothing_is_one_line_in_bounded_t
     t0 = time.perf_counter()
     code, _, err = run(capsys, "sweep", "jansen", "--vary", "BC=38mm:45mm", "--samples", "10", "--dask", f"127.0.0.1:{port[0]}",
                        "-o", str(tmp_path / "s.csv"))
-    assert code == 2 and "cannot reach the Dask scheduler" in err and time.perf_counter() - t0 < 20.0
+    assert code == 2 and "cannot reach the Dask scheduler" in err and time.perf_counter() - t0 < 6.0, err
     assert not (tmp_path / "s.csv").exists()
 
 

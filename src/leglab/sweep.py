@@ -12,7 +12,7 @@ identical to the local one.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -94,11 +94,19 @@ def check_dask_address(address: str) -> str:
     return address
 
 
+CONNECT_TIMEOUT_S = 10.0
+"""Dask's own connection timeout to a scheduler (its ``distributed.comm.timeouts.connect``, and
+the ``Client``'s), s."""
+CONNECT_WAIT_S = 15.0
+"""The longest :func:`dask_client` waits for a scheduler in all (a peer that accepts and never
+answers included), s."""
+
+
 def dask_client(address: str | None) -> tuple[Any, Any]:
     """A ``dask.distributed`` client: a two-worker ``LocalCluster`` for ``None``/``"local"``,
     else the scheduler at ``address`` (``host:port`` or ``tcp://host:port``), every connection
-    wait bounded (15 s in all); returns ``(client, cluster or None)``. A malformed address, a scheduler
-    that does not answer or answers garbage is a :class:`LeglabError`."""
+    wait bounded (:data:`CONNECT_WAIT_S` in all); returns ``(client, cluster or None)``. A
+    malformed address, a scheduler that does not answer or answers garbage is a :class:`LeglabError`."""
     try:
         import dask
         from dask.distributed import Client, LocalCluster
@@ -116,15 +124,16 @@ def dask_client(address: str | None) -> tuple[Any, Any]:
 
     def connect() -> None:  # in a daemon thread: a peer that accepts and never answers cannot hold us
         try:
-            with dask.config.set({"distributed.comm.timeouts.connect": "10s", "distributed.comm.timeouts.tcp": "30s"}):
+            with dask.config.set({"distributed.comm.timeouts.connect": f"{CONNECT_TIMEOUT_S}s",
+                                  "distributed.comm.timeouts.tcp": "30s"}):
                 asyncio.run(_handshake(address))  # a peer that is not Dask fails here, before a Client exists
-                box["client"] = Client(address, timeout="10s")
+                box["client"] = Client(address, timeout=f"{CONNECT_TIMEOUT_S}s")
         except BaseException as exc:  # noqa: BLE001 - whatever the other end does: one line
             box["error"] = exc
 
     worker = threading.Thread(target=connect, daemon=True)
     worker.start()
-    worker.join(15.0)
+    worker.join(CONNECT_WAIT_S)
     if "client" in box:
         return box["client"], None
     raise LeglabError(f"cannot reach the Dask scheduler at {address!r}: {_why_not(box.get('error'))}")
@@ -136,7 +145,7 @@ async def _handshake(address: str) -> None:
     close when it is collected, and says so on stderr)."""
     from distributed.comm import connect
 
-    comm = await connect(address, timeout="10s")
+    comm = await connect(address, timeout=f"{CONNECT_TIMEOUT_S}s")
     await comm.close()
 
 
@@ -145,7 +154,7 @@ def _why_not(exc: BaseException | None) -> str:
     an answer that is not Dask's protocol (whose decoding says things like "Unable to allocate
     3 EiB" when it reads a frame length from garbage)."""
     if exc is None:
-        return "no answer within 15 s"
+        return f"no answer within {CONNECT_WAIT_S:g} s"
     if isinstance(exc, (OSError, TimeoutError)) and not isinstance(exc, MemoryError):
         return f"{type(exc).__name__}: {str(exc)[:160]}"
     return "what answers there does not speak Dask's protocol (is it a Dask scheduler's address?)"
@@ -154,11 +163,14 @@ def _why_not(exc: BaseException | None) -> str:
 def design_points(
     model: Linkage, vary: Mapping[str, Any], *, grid: int | Mapping[str, Sequence[float]] | None = None,
     samples: int | None = None, seed: int | None = None, sampler: str = "uniform",
+    check: Callable[[int], None] | None = None,
 ) -> tuple[list[str], Array]:
     """The varied parameter names and the design points (M, D): a full grid (``grid`` points
     per parameter, or explicit values) or ``samples`` draws within the bounds, by ``sampler``:
     ``"uniform"`` (independent draws), ``"sobol"`` (a scrambled Sobol' sequence) or ``"lhs"``
-    (a Latin hypercube), both from ``scipy.stats.qmc`` and seeded by ``seed``."""
+    (a Latin hypercube), both from ``scipy.stats.qmc`` and seeded by ``seed``. ``check`` is
+    called with the number of designs once the inputs are valid, before any point is made
+    (a sweep's cost estimate refuses a too-long one there)."""
     if sampler not in SAMPLERS:
         raise ModelError(f"sampler: expected one of {', '.join(SAMPLERS)}, got {sampler!r}")
     if not vary:
@@ -183,6 +195,8 @@ def design_points(
             raise ModelError(f"samples: expected a positive whole number, got {samples}")
         if samples > MAX_DESIGNS:
             raise ModelError(f"samples: {int(samples):,} designs is too many for one sweep (at most {MAX_DESIGNS:,})")
+        if check is not None:
+            check(int(samples))
         rng = np.random.default_rng(seed)
         lo_a, hi_a = np.array(bounds).T
         n_pts, dim = int(samples), len(names)
@@ -207,6 +221,8 @@ def design_points(
     count = int(np.prod([a.size for a in axes], dtype=float))
     if count > MAX_DESIGNS:  # checked before the grid is made
         raise ModelError(f"grid: {count:,} designs is too many for one sweep (at most {MAX_DESIGNS:,})")
+    if check is not None:
+        check(count)
     mesh = np.meshgrid(*axes, indexing="ij")
     return names, np.stack([m.ravel() for m in mesh], axis=-1)
 
@@ -304,11 +320,14 @@ def run(
     leg = model.legs[0].linkage if isinstance(model, Walker) else model
     if isinstance(model, Walker) and any(lg.linkage is not leg for lg in model.legs):
         raise ModelError(f"{model.name}: a sweep varies the one leg design that every leg shares")
-    names, pts = design_points(leg, vary, grid=grid, samples=samples, seed=seed, sampler=sampler)
-    hours = estimate_seconds(len(pts), int(steps), isinstance(model, Walker)) / 3600
-    if hours > max_hours:
-        raise ModelError(f"{len(pts):,} designs x {int(steps)} crank angles: about {hours:.1f} h on this machine "
-                         f"(more than {max_hours:g} h); fewer designs or angles, or allow it (max_hours, --yes)")
+
+    def affordable(n: int) -> None:  # before 5e7 designs are drawn (4 s and 800 MB for nothing)
+        hours = estimate_seconds(n, int(steps), isinstance(model, Walker)) / 3600
+        if hours > max_hours:
+            raise ModelError(f"{n:,} designs x {int(steps)} crank angles: about {hours:.1f} h on this machine "
+                             f"(more than {max_hours:g} h); fewer designs or angles, or allow it (max_hours, --yes)")
+
+    names, pts = design_points(leg, vary, grid=grid, samples=samples, seed=seed, sampler=sampler, check=affordable)
     chunks = [pts[i : i + chunk_size] for i in range(0, len(pts), chunk_size)]
     if backend == "local":
         frames = _run_local(model, names, chunks, mets, steps, stance, progress=progress)

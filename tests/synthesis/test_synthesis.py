@@ -450,7 +450,8 @@ def test_dask_backend_gives_the_same_table():
     pd.testing.assert_frame_equal(local, dist)
 
 
-def test_sweep_bad_input(tmp_path):
+def test_sweep_bad_input(tmp_path, monkeypatch):
+    monkeypatch.setattr(sweep, "CONNECT_TIMEOUT_S", 1.0)  # a closed port: Dask retries until its timeout (10 s)
     j = leglab.load("jansen")
     with pytest.raises(ModelError, match="exactly one of grid"):
         sweep.run(j, vary={"BC": (0.04, 0.045)})
