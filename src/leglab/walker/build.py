@@ -46,7 +46,7 @@ from ..terrain.tracks import Terrain, Tracks
 from .ground import Ground, _terrain_span, add_ground, contact_kw, ground, resolve
 from .leg_tree import GROUND, SHAFT, Closure, leg_tree
 from .model import Chassis, Leg, Walker, walker
-from .rest import rest_turn
+from .rest import RestPose, rest_turn
 
 __all__ = ["Built", "build", "to_xml", "loop_errors", "check_dt", "set_dc_regime"]
 
@@ -163,11 +163,11 @@ def _new_spec(w: Walker, dt: float) -> Any:
     return spec
 
 
-def _start_pose(w: Walker, terrain: Tracks | None, distance: float, fixed: bool) -> _Pose:
-    """The quasi-static pose at shaft angle 0, standing on the ground at the terrain's start."""
-    if fixed:
+def _start_pose(rest: RestPose | None, terrain: Tracks | None, distance: float) -> _Pose:
+    """The quasi-static pose at shaft angle 0 (``rest``: the machine's resting turn; None: a
+    fixed hip), standing on the ground at the terrain's start."""
+    if rest is None:
         return _Pose(0.0, 0.0, 0.0, 0.0)
-    rest = rest_turn(w)
     z0, pitch0, roll0 = float(rest.height[0]), float(rest.pitch[0]), float(rest.roll[0])
     feet_x = rest.feet_dx
     span = _terrain_span(terrain) if terrain is not None else None
@@ -385,10 +385,11 @@ def build(
     w, fixed = _as_walker(machine, motor, fixed)
     motor = w.motor if motor is None else motor
     check_dt(dt)
-    g = resolve(ground(ground_preset), w, dt)
+    rest = None if fixed else rest_turn(w)  # one resting turn: the start pose and the feet that carry it
+    g = resolve(ground(ground_preset), w, dt, rest=rest)
     tracks = None if terrain is None else Tracks.of(terrain)
     spec = _new_spec(w, dt)
-    pose = _start_pose(w, tracks, distance, fixed)
+    pose = _start_pose(rest, tracks, distance)
     chassis = _add_chassis(spec, w.chassis, g, pose, fixed)
     feet = _add_shafts_and_legs(spec, chassis, w, motor)
     _tune_joints(spec, dt, joint_damping)

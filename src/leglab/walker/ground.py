@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
@@ -47,6 +47,9 @@ import numpy as np
 from ..errors import ModelError
 from ..terrain.tracks import Tracks
 from .model import FOOT_MATERIALS, Material, Walker
+
+if TYPE_CHECKING:
+    from .rest import RestPose
 
 __all__ = ["Ground", "GROUNDS", "FLOORS", "Bekker", "Contact", "CLAMP_STEPS", "ground", "contact",
            "resolve", "add_ground", "hertz_stiffness", "bekker_stiffness"]
@@ -183,16 +186,18 @@ class Contact:
     source: str
 
 
-def _supporting(w: Walker) -> float:
-    """The mean number of feet carrying the machine over a quasi-static turn (at least 1)."""
+def _supporting(w: Walker, rest: RestPose | None = None) -> float:
+    """The mean number of feet carrying the machine over a quasi-static turn (at least 1);
+    ``rest``: that turn (:func:`leglab.walker.rest.rest_turn`) where the caller has it."""
     from .rest import rest_turn
 
     if len(w.legs) < 3:
         return float(len(w.legs))
-    try:
-        rest = rest_turn(w)
-    except ModelError:
-        return float(len(w.legs))
+    if rest is None:
+        try:
+            rest = rest_turn(w)
+        except ModelError:
+            return float(len(w.legs))
     return max(1.0, float(np.mean(rest.feet_in_contact)))
 
 
@@ -203,10 +208,11 @@ documented floor is 2 steps, but there a contact rings numerically: walking the 
 ``m g`` at 2 steps, 8 % at 4 and 4 % at 8 (dt 0.25 ms, docs/walker.md "Ground and contact")."""
 
 
-def contact(g: Ground, w: Walker, dt: float) -> Contact:
-    """The physical contact of ``w``'s feet on ``g`` and MuJoCo's parameters for step ``dt`` (s)."""
+def contact(g: Ground, w: Walker, dt: float, *, rest: RestPose | None = None) -> Contact:
+    """The physical contact of ``w``'s feet on ``g`` and MuJoCo's parameters for step ``dt`` (s)
+    (``rest``: the machine's resting turn, if the caller has it; else it is found here)."""
     mat = FOOT_MATERIALS[w.foot_material]
-    n = _supporting(w)
+    n = _supporting(w, rest)
     m_eff = w.total_mass / n
     load = m_eff * w.gravity
     r = w.foot_radius if w.foot_radius > 0 else 0.002
@@ -232,10 +238,10 @@ def contact(g: Ground, w: Walker, dt: float) -> Contact:
     return Contact(g.name, mat.name, load, m_eff, n, k, b, sink, k_model, 1 / (zeta * omega), zeta, k > k_max, src)
 
 
-def resolve(g: Ground, w: Walker, dt: float) -> Ground:
+def resolve(g: Ground, w: Walker, dt: float, *, rest: RestPose | None = None) -> Ground:
     """``g`` with MuJoCo's ``timeconst`` and ``dampratio`` for machine ``w`` at step ``dt``
     (:func:`contact` says whether the step clamped the stiffness, and by how much)."""
-    c = contact(g, w, dt)
+    c = contact(g, w, dt, rest=rest)
     return replace(g, timeconst=c.timeconst_s, dampratio=c.dampratio, floor=None, soil=None)
 
 
