@@ -11,6 +11,7 @@ from leglab.errors import AssemblyError, LeglabError, ModelError
 from leglab.io import loads
 from leglab.linkage import kinematics
 from leglab.linkage.dynamics import (
+    com_positions,
     crank_torque,
     equivalent_inertia,
     joint_forces,
@@ -471,3 +472,26 @@ def test_rig_pins_carry_the_models_friction_which_only_dissipates():
     assert (e2 - e0) / (e1 - e0) == pytest.approx(2.0, rel=0.05)
     with pytest.raises(ModelError, match="ideal motor only"):
         analyze(model, motor=DCMotor(), cycles=1, friction=model.pin_friction)
+
+
+def test_com_positions_are_the_bars_midpoints_and_move_with_the_linkage(jansen):
+    """Every Jansen body is a uniform bar or plate: a bar's centre of mass is the midpoint of its
+    two points, a plate's the centroid of its polygon (shoelace, computed here); and the
+    positions turn and shift with the whole linkage."""
+    xy = kinematics(jansen, np.array([0.7, 2.9]), 1.0).xy  # (2, J, 2)
+    com = com_positions(jansen, xy, mass_properties(jansen).com_local)
+    for b, body in enumerate(jansen.bodies):
+        P = xy[:, list(body.points)]
+        if len(body.points) == 2:
+            want = P.mean(axis=1)
+        else:
+            x, y = P[..., 0], P[..., 1]
+            xs, ys = np.roll(x, -1, axis=-1), np.roll(y, -1, axis=-1)
+            cr = x * ys - xs * y
+            A = cr.sum(-1) / 2
+            want = np.stack([((x + xs) * cr).sum(-1), ((y + ys) * cr).sum(-1)], -1) / (6 * A[:, None])
+        np.testing.assert_allclose(com[:, b], want, atol=1e-15)
+    c, s_ = np.cos(0.4), np.sin(0.4)
+    R, t = np.array([[c, -s_], [s_, c]]), np.array([0.3, -0.2])
+    moved = com_positions(jansen, xy @ R.T + t, mass_properties(jansen).com_local)
+    np.testing.assert_allclose(moved, com @ R.T + t, atol=1e-15)

@@ -46,6 +46,7 @@ from .model import FRICTION_BAND, Body, Linkage, PinFriction, Step, StepKind
 __all__ = [
     "MassProperties",
     "mass_properties",
+    "com_positions",
     "crank_torque",
     "crank_torque_parts",
     "JointForces",
@@ -89,6 +90,19 @@ def _frame(xy: Array, body: Body) -> tuple[Array, Array, Array]:
 def _local(p: Array, p0: Array, e: Array, n: Array) -> Array:
     r = p - p0
     return np.stack([np.sum(r * e, -1), np.sum(r * n, -1)], axis=-1)
+
+
+def com_positions(model: Linkage, xy: ArrayLike, com_local: ArrayLike) -> Array:
+    """Where every body's centre of mass is, ``(..., L, 2)``, from the point positions ``xy``
+    ``(..., J, 2)`` and the bodies' local centres of mass ``com_local`` ``(..., L, 2)``
+    (:attr:`MassProperties.com_local`, in the frame at the body's first point with x towards its
+    second, as :func:`mass_properties` reads them)."""
+    xy, cl = np.asarray(xy, float), np.asarray(com_local, float)
+    p0 = xy[..., [b.points[0] for b in model.bodies], :]
+    d = xy[..., [b.points[1] for b in model.bodies], :] - p0
+    e = d / np.linalg.norm(d, axis=-1, keepdims=True)
+    n = np.stack([-e[..., 1], e[..., 0]], axis=-1)
+    return p0 + cl[..., 0:1] * e + cl[..., 1:2] * n
 
 
 def _plate(pts: Array) -> tuple[Array, Array, Array]:

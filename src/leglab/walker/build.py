@@ -39,7 +39,7 @@ from ..drive import DCMotor, IdealMotor
 from ..drive.motors import DriveRegime
 from ..errors import ModelError
 from ..linkage.assemble import assemble_numpy
-from ..linkage.dynamics import equivalent_inertia, mass_properties
+from ..linkage.dynamics import com_positions, equivalent_inertia, mass_properties
 from ..linkage.model import Linkage
 from ..spatial import quat_from_rpy
 from ..terrain.tracks import Terrain, Tracks
@@ -97,13 +97,7 @@ def _leg_geometry(leg: Leg, drive: float, props: Any) -> tuple[Array, Array]:
     if not asm.ok[0]:
         raise ModelError(f"leg {leg.name!r} does not assemble at shaft angle 0")
     xy = asm.xy[0]
-    coms = []
-    for b, body in enumerate(link.bodies):  # COM = p0 + u e + v n in the link's own frame (leg plane)
-        p0 = xy[body.points[0]]
-        e = (xy[body.points[1]] - p0) / np.linalg.norm(xy[body.points[1]] - p0)
-        u, v = props.com_local[b]
-        coms.append(p0 + u * e + v * np.array([-e[1], e[0]]))
-    return leg.to_body(xy), leg.to_body(np.array(coms))
+    return leg.to_body(xy), leg.to_body(com_positions(link, xy, props.com_local))
 
 
 def _inertial(body: Any, mass: float, com: Array, I_planar: float) -> None:

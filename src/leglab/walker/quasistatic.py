@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._types import Array
 from ..errors import ModelError
 from ..linkage.assemble import assemble, assemble_numpy, check_params
-from ..linkage.dynamics import mass_properties
+from ..linkage.dynamics import com_positions, mass_properties
 from ..terrain import Profile
 from .model import Leg, Walker
 
@@ -134,41 +134,37 @@ def _place_linkage(walker: Walker, members: list[int], th: Array, p: Array | Non
     L = len(link.bodies)
     mass = np.ascontiguousarray(np.broadcast_to(props.mass, batch + (L,)).reshape(D, L))
     cl = np.broadcast_to(props.com_local, batch + (L, 2)).reshape(D, L, 2)
-    i0 = np.array([b.points[0] for b in link.bodies], np.int64)
-    i1 = np.array([b.points[1] for b in link.bodies], np.int64)
     Mleg = mass.sum(axis=-1)
     legs = [walker.legs[i] for i in members]
     off = np.array([[lg.x, lg.y, lg.z, i] for lg, i in zip(legs, members, strict=True)], float)
     idx = np.ascontiguousarray(inv.reshape(len(members), N).astype(np.int64))
     sign = np.array([lg.sign for lg in legs])
     if not compiled:
-        _place_legs_numpy(xy, i0, i1, cl, mass, link.foot, idx, sign, off, float(walker.foot_radius), F, C)
+        _place_legs_numpy(com_positions(link, xy, cl[:, None]), xy[:, :, link.foot], mass, idx, sign, off,
+                          float(walker.foot_radius), F, C)
         return Mleg
     from . import _kernel  # numba: loaded where a kernel runs, not with the module
 
+    i0 = np.array([b.points[0] for b in link.bodies], np.int64)
+    i1 = np.array([b.points[1] for b in link.bodies], np.int64)
     Cm = np.empty((D, uniq.size, 2))
     _kernel.leg_com(xy, i0, i1, np.ascontiguousarray(cl[..., 0]), np.ascontiguousarray(cl[..., 1]), mass, Cm)
     _kernel.place_legs(np.ascontiguousarray(xy[:, :, link.foot, :]), Cm, Mleg, idx, sign, off, float(walker.foot_radius), F, C)
     return Mleg
 
 
-def _place_legs_numpy(xy: Array, i0: NDArray[np.int64], i1: NDArray[np.int64], cl: Array, mass: Array, foot: int,
-                      idx: NDArray[np.int64], sign: Array, off: Array, radius: float, F: Array, C: Array) -> None:
+def _place_legs_numpy(com: Array, foot: Array, mass: Array, idx: NDArray[np.int64], sign: Array, off: Array,
+                      radius: float, F: Array, C: Array) -> None:
     """The legs of one linkage into the feet ``F`` (D, N, K, 3) and the mass moment ``C``
-    (D, N, 3), by array operations: each link's centre of mass is its first point plus the
-    local offset (u, v) in the frame whose x points to its second point; a leg at ``off``
-    (x, y, z, k) takes the linkage's solution at its angle indices, x mirrored by ``sign``."""
-    A = xy[:, :, i0, :]  # (D, U, L, 2)
-    E = xy[:, :, i1, :] - A
-    E = E / np.linalg.norm(E, axis=-1, keepdims=True)
-    Eperp = np.stack([-E[..., 1], E[..., 0]], axis=-1)
-    com = A + cl[:, None, :, :1] * E + cl[:, None, :, 1:] * Eperp
+    (D, N, 3), by array operations, from its links' centres of mass ``com`` (D, U, L, 2) and
+    its foot ``foot`` (D, U, 2) at the linkage's U solved angles: a leg at ``off`` (x, y, z, k)
+    takes them at its angle indices, x mirrored by ``sign``."""
     Cm = np.einsum("dl,duli->dui", mass, com)  # sum over links of m_b c_b
     Mleg = mass.sum(axis=-1)[:, None]
     for g, (x, y, z, k) in enumerate(off):
         j = idx[g]
-        F[:, :, int(k)] = np.stack([np.broadcast_to(x + sign[g] * xy[:, j, foot, 0], F.shape[:2]),
-                                    np.full(F.shape[:2], y), z + xy[:, j, foot, 1] - radius], axis=-1)
+        F[:, :, int(k)] = np.stack([np.broadcast_to(x + sign[g] * foot[:, j, 0], F.shape[:2]),
+                                    np.full(F.shape[:2], y), z + foot[:, j, 1] - radius], axis=-1)
         C += np.stack([Mleg * x + sign[g] * Cm[:, j, 0], np.broadcast_to(Mleg * y, F.shape[:2]), Mleg * z + Cm[:, j, 1]],
                       axis=-1)
 
