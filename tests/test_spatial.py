@@ -34,6 +34,17 @@ def test_rpy_from_matrix_and_from_quat_invert_it():
     np.testing.assert_allclose(rpy_from_quat(q.reshape(20, 10, 4)), a.reshape(20, 10, 3), atol=1e-12)
 
 
+def test_rpy_from_matrix_composes_back_at_gimbal_lock():
+    """At pitch +-90 deg only roll -+ yaw is defined: the angles returned (yaw 0) still give R."""
+    for r, p, y in ((0.3, np.pi / 2, -2.0), (1.0, -np.pi / 2, 0.5), (-2.5, np.pi / 2, 2.9)):
+        R = rotation_rpy(r, p, y)
+        a = rpy_from_matrix(R)
+        assert a[2] == 0.0 and abs(abs(a[1]) - np.pi / 2) < 1e-7
+        np.testing.assert_allclose(rotation_rpy(*a), R, atol=1e-15)
+    both = rpy_from_matrix(np.stack([rotation_rpy(0.3, np.pi / 2, -2.0), rotation_rpy(0.1, 0.2, 0.3)]))
+    np.testing.assert_allclose(both[1], [0.1, 0.2, 0.3], atol=1e-15)
+
+
 def test_quat_from_rpy_is_scipys_up_to_sign():
     a = _angles(seed=2)
     got = quat_from_rpy(a[:, 0], a[:, 1], a[:, 2])

@@ -25,7 +25,7 @@ import numpy as np
 from ._extras import missing
 from ._types import Array
 from .errors import ModelError
-from .spatial import rotation_rpy
+from .spatial import rotation_rpy, rpy_from_matrix
 
 __all__ = ["Robot", "Link", "Joint", "Limit", "Dynamics", "Mimic", "Inertial", "parse_robot", "etree", "origin_attrib", "numbers_text",
            "NO_LIMIT_RAD"]
@@ -173,12 +173,7 @@ def numbers_text(values: Any) -> str:
 
 
 def origin_attrib(T: Array) -> dict[str, str]:
-    """``xyz`` and ``rpy`` of a transform (4, 4): pitch in [-pi/2, pi/2]; at gimbal lock
-    (``cos(pitch)`` within rounding of 0) the yaw is 0 and the roll takes the whole turn about x."""
-    R = np.asarray(T, float)[:3, :3]
-    cp = float(np.hypot(R[2, 1], R[2, 2]))
-    if cp > 4 * np.finfo(float).eps:
-        rpy = (np.arctan2(R[2, 1], R[2, 2]), np.arctan2(-R[2, 0], cp), np.arctan2(R[1, 0], R[0, 0]))
-    else:
-        rpy = (np.arctan2(-R[1, 2], R[1, 1]), np.arctan2(-R[2, 0], cp), 0.0)
-    return {"xyz": numbers_text(np.asarray(T, float)[:3, 3]), "rpy": numbers_text(rpy)}
+    """``xyz`` and ``rpy`` of a transform (4, 4) (:func:`leglab.spatial.rpy_from_matrix`: pitch
+    in [-pi/2, pi/2], at gimbal lock the yaw 0)."""
+    T = np.asarray(T, float)
+    return {"xyz": numbers_text(T[:3, 3]), "rpy": numbers_text(rpy_from_matrix(T[:3, :3]))}

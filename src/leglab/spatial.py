@@ -82,10 +82,15 @@ def rotation_rpy(roll: ArrayLike, pitch: ArrayLike, yaw: ArrayLike) -> Array:
 
 def rpy_from_matrix(R: ArrayLike) -> Array:
     """``(roll, pitch, yaw)`` ``(..., 3)`` of rotations ``R = Rz(yaw) Ry(pitch) Rx(roll)``
-    ``(..., 3, 3)``, pitch in ``[-pi/2, pi/2]`` (the inverse of :func:`rotation_rpy`)."""
+    ``(..., 3, 3)``, pitch in ``[-pi/2, pi/2]`` (the inverse of :func:`rotation_rpy`). At gimbal
+    lock (``cos(pitch)`` within rounding of 0, where only roll - yaw or roll + yaw is defined)
+    the yaw is 0 and the roll takes the whole turn about x, so the angles still compose to ``R``."""
     R = np.asarray(R, float)
-    return np.stack([np.arctan2(R[..., 2, 1], R[..., 2, 2]), np.arctan2(-R[..., 2, 0], np.hypot(R[..., 2, 1], R[..., 2, 2])),
-                     np.arctan2(R[..., 1, 0], R[..., 0, 0])], axis=-1)
+    cp = np.hypot(R[..., 2, 1], R[..., 2, 2])
+    lock = cp <= 4 * np.finfo(float).eps
+    roll = np.where(lock, np.arctan2(-R[..., 1, 2], R[..., 1, 1]), np.arctan2(R[..., 2, 1], R[..., 2, 2]))
+    yaw = np.where(lock, 0.0, np.arctan2(R[..., 1, 0], R[..., 0, 0]))
+    return np.stack([roll, np.arctan2(-R[..., 2, 0], cp), yaw], axis=-1)
 
 
 def rpy_from_quat(quat: ArrayLike) -> Array:
