@@ -22,7 +22,7 @@ import yaml
 
 from .errors import ModelError, quote, shorten  # noqa: F401  (re-exported: the readers use them)
 
-__all__ = ["read", "MAX_BYTES", "MAX_DEPTH", "MAX_NODES", "MAX_ITEMS", "quote", "shorten"]
+__all__ = ["read", "splice", "MAX_BYTES", "MAX_DEPTH", "MAX_NODES", "MAX_ITEMS", "quote", "shorten"]
 
 MAX_BYTES = 4_000_000
 MAX_DEPTH = 40
@@ -165,3 +165,13 @@ def read(text: str, where: str) -> Any:
     if size > MAX_NODES:
         raise ModelError(f"{where}: more than {MAX_NODES:,} values once aliases are expanded (an alias bomb or a huge list)")
     return data
+
+
+def splice(text: str, edits: list[tuple[int, int, str]]) -> str:
+    """``text`` with each span ``[start, end)`` replaced by its new text: how a file is rewritten
+    with its comments and layout kept (PyYAML keeps no comments, so values go in at the positions
+    its composer's marks give). Applied from the end of the text, so the earlier positions stay
+    valid; the spans must not overlap."""
+    for a, b, new in sorted(edits, reverse=True):
+        text = text[:a] + new + text[b:]
+    return text

@@ -78,11 +78,11 @@ def test_synth_objective_needs_a_walker(capsys, tmp_path):
 
 def test_walker_text_keeps_the_file_and_renames(tmp_path):
     """The walker file is the start's text with its name, description and leg references replaced."""
-    from leglab.cli.synthesis import _walker_text
     from leglab.io import zoo_path
+    from leglab.io.walker import dumps_walker_in_place
 
     text = zoo_path("mini_beest").read_text(encoding="utf-8")
-    new = _walker_text(text, "m2", "a \"quoted\" note", "m2_leg.yaml")
+    new = dumps_walker_in_place(text, name="m2", description="a \"quoted\" note", leg="m2_leg.yaml")
     assert new.splitlines()[0] == text.splitlines()[0] and new.count("\n") == text.count("\n")
     (tmp_path / "m2_leg.yaml").write_text(zoo_path("jansen").read_text(encoding="utf-8"), encoding="utf-8")
     (tmp_path / "m2.yaml").write_text(new, encoding="utf-8")

@@ -475,43 +475,20 @@ def _leg_source(model: str, walker_text: str) -> tuple[str | None, str]:
     return _model_file(str(beside)) if beside.is_file() else (None, "m")
 
 
-def _walker_text(text: str, name: str, description: str, leg_ref: str) -> str:
-    """The walker file ``text`` with its ``name``, ``description`` and every ``leg`` reference
-    (top-level and per leg) replaced, the rest (comments, layout) kept."""
-    import json
-
-    import yaml
-
-    root = yaml.compose(text, Loader=yaml.SafeLoader)
-    top = {k.value: v for k, v in getattr(root, "value", [])}  # a walker file is a mapping (it loaded)
-    values = {"name": name, "description": description, "leg": leg_ref}
-    nodes = [(top.get(k), v) for k, v in values.items()] + [(n, leg_ref) for n in _leg_nodes(top.get("legs"))]
-    edits = [(n.start_mark.index, n.end_mark.index, json.dumps(v, ensure_ascii=False)) for n, v in nodes
-             if isinstance(n, yaml.ScalarNode)]
-    for a, b, new in sorted(edits, reverse=True):
-        text = text[:a] + new + text[b:]
-    missing = [k for k in ("name", "description") if not isinstance(top.get(k), yaml.ScalarNode)]
-    return "".join(f"{k}: {json.dumps(values[k], ensure_ascii=False)}\n" for k in missing) + text
-
-
-def _leg_nodes(legs: Any) -> list[Any]:
-    """The value nodes of the ``leg`` keys of a walker file's ``legs`` entries (a YAML node or None)."""
-    return [v for entry in getattr(legs, "value", []) for k, v in getattr(entry, "value", []) if k.value == "leg"]
-
-
 def _save_machine(study: Any, model: str, source: str, walker_path: Path, leg_path: Path, force: bool) -> tuple[Path, Path]:
     """The chosen leg saved (:func:`leglab.io.save`, its file's comments kept) and the walker file
     beside it naming it; both read back and checked against the design, or neither is kept."""
     import numpy as np
 
     from ..io import load, save
+    from ..io.walker import dumps_walker_in_place
     from ..safefile import atomic_write
 
     leg_text, unit = _leg_source(model, source)
     leg_out = save(study.leg, leg_path, length=unit, like=leg_text, force=force)
     m = study.machine
-    text = _walker_text(source, m.name, f"{study.start.description}; its leg synthesised by leglab ({leg_out.name})",
-                        leg_out.name)
+    text = dumps_walker_in_place(source, name=m.name, leg=leg_out.name,
+                                 description=f"{study.start.description}; its leg synthesised by leglab ({leg_out.name})")
     try:
         walker_out = atomic_write(walker_path, text, force=force)
         back = load(walker_out)

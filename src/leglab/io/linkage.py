@@ -9,6 +9,7 @@ import numpy as np
 import yaml
 from pydantic import ConfigDict, Field, ValidationError, field_validator
 
+from .. import yamlread
 from ..chain.model import MAX_LENGTH
 from ..errors import ModelError
 from ..linkage.model import DEFAULT_PIN_FRICTION, Body, Linkage, PinFriction, Step, StepKind
@@ -510,9 +511,7 @@ def dumps_in_place(model: Linkage, text: str) -> str | None:
         spans.append(((at, at), "\ndescription: " + json.dumps(model.description, ensure_ascii=False)))
     if len(dict(spans)) != len(spans):
         return None  # two values on one node (an alias)
-    out = text
-    for (a, b), v in sorted(spans, reverse=True):  # from the end: earlier positions stay valid
-        out = out[:a] + v + out[b:]
+    out = yamlread.splice(text, [(a, b, v) for (a, b), v in spans])
     try:
         back = loads(out)
     except ModelError:

@@ -168,3 +168,22 @@ def _build_walker(spec: WalkerSpec, source: str, models_dir: Path, zoo: list[str
                       com=None if b.com is None else tuple(v * L for v in b.com), inertia=inertia)  # type: ignore[arg-type]
     return walker(spec.name, legs, chassis, motor=_motor(spec.motor), foot_radius=spec.foot_radius * L,
                   foot_material=spec.foot_material, gravity=spec.gravity, description=spec.description, source=spec.source or source)
+
+
+def dumps_walker_in_place(text: str, *, name: str, description: str, leg: str) -> str:
+    """The walker file ``text`` with its ``name``, ``description`` and every ``leg`` reference
+    (top-level and per leg) set to these, its comments and layout kept
+    (:func:`leglab.yamlread.splice`); a ``name`` or ``description`` the file lacks is added on top."""
+    import json
+
+    import yaml
+
+    root = yaml.compose(text, Loader=yaml.SafeLoader)
+    top = {k.value: v for k, v in getattr(root, "value", [])}  # a walker file is a mapping (it loaded)
+    values = {"name": name, "description": description, "leg": leg}
+    legs = [v for entry in getattr(top.get("legs"), "value", []) for k, v in getattr(entry, "value", []) if k.value == "leg"]
+    nodes = [(top.get(k), v) for k, v in values.items()] + [(n, leg) for n in legs]
+    text = yamlread.splice(text, [(n.start_mark.index, n.end_mark.index, json.dumps(v, ensure_ascii=False))
+                                  for n, v in nodes if isinstance(n, yaml.ScalarNode)])
+    missing = [k for k in ("name", "description") if not isinstance(top.get(k), yaml.ScalarNode)]
+    return "".join(f"{k}: {json.dumps(values[k], ensure_ascii=False)}\n" for k in missing) + text
