@@ -181,9 +181,13 @@ def dumps_walker_in_place(text: str, *, name: str, description: str, leg: str) -
     root = yaml.compose(text, Loader=yaml.SafeLoader)
     top = {k.value: v for k, v in getattr(root, "value", [])}  # a walker file is a mapping (it loaded)
     values = {"name": name, "description": description, "leg": leg}
-    legs = [v for entry in getattr(top.get("legs"), "value", []) for k, v in getattr(entry, "value", []) if k.value == "leg"]
-    nodes = [(top.get(k), v) for k, v in values.items()] + [(n, leg) for n in legs]
+    nodes = [(top.get(k), v) for k, v in values.items()] + [(n, leg) for n in _leg_nodes(top.get("legs"))]
     text = yamlread.splice(text, [(n.start_mark.index, n.end_mark.index, json.dumps(v, ensure_ascii=False))
                                   for n, v in nodes if isinstance(n, yaml.ScalarNode)])
     missing = [k for k in ("name", "description") if not isinstance(top.get(k), yaml.ScalarNode)]
     return "".join(f"{k}: {json.dumps(values[k], ensure_ascii=False)}\n" for k in missing) + text
+
+
+def _leg_nodes(legs: Any) -> list[Any]:
+    """The value nodes of the ``leg`` keys of a walker file's ``legs`` entries (a YAML node or None)."""
+    return [v for entry in getattr(legs, "value", []) for k, v in getattr(entry, "value", []) if k.value == "leg"]
